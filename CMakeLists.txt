@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.25)
+project(shearbox VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the engine is the product, and a Debug engine is ~20x slower.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SHEARBOX_WERROR "Treat compiler warnings as errors" OFF)
+option(SHEARBOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SHEARBOX_BUILD_TESTS "Build the doctest suite" ON)
+option(SHEARBOX_BUILD_BENCH "Build the benchmarks" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Dependencies, all from Debian 12 packages (scripts/debian-packages.txt).
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(doctest REQUIRED)
+find_package(PkgConfig REQUIRED)
+# Debian's cpp-httplib is a compiled shared library with only a pkg-config file; its cflags carry
+# the OpenSSL/zlib/brotli macros the library was built with (../shared/notes/service-pitfalls.md).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+# Warnings and flags shared by every target of the project.
+add_library(shearbox_flags INTERFACE)
+target_compile_options(shearbox_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align -Wnull-dereference
+  -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough
+  # sqrt without errno: lets the compiler emit one instruction in the contact loop. This changes
+  # nothing but errno (no -ffast-math: results stay IEEE and NaN/Inf detection keeps working).
+  -fno-math-errno)
+if(SHEARBOX_WERROR)
+  target_compile_options(shearbox_flags INTERFACE -Werror)
+endif()
+if(SHEARBOX_SANITIZE)
+  target_compile_options(shearbox_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                  -fno-sanitize-recover=undefined)
+  target_link_options(shearbox_flags INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(shearbox_flags INTERFACE SHEARBOX_SANITIZED=1)
+endif()
+
+add_subdirectory(engine)
+
+add_executable(shearbox cli/main.cpp)
+target_link_libraries(shearbox PRIVATE shearbox_engine shearbox_flags)
+target_compile_definitions(shearbox PRIVATE SHEARBOX_VERSION="${PROJECT_VERSION}")
+
+if(SHEARBOX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SHEARBOX_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

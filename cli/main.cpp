@@ -1,0 +1,33 @@
+// shearbox: one executable, subcommands. `run` (a direct shear test from the command line) arrives
+// with the shear scene, `serve` (the HTTP service) with the service.
+#include <cstdio>
+#include <cstring>
+#include <string_view>
+
+namespace {
+
+constexpr const char* kUsage =
+    "shearbox " SHEARBOX_VERSION
+    " - 2D DEM simulation of the direct shear test (Wang, Dove & Gutierrez 2007)\n"
+    "\n"
+    "usage: shearbox <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  version     print the version\n"
+    "  help        print this text\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string_view cmd = argc > 1 ? argv[1] : "help";
+  if (cmd == "help" || cmd == "--help" || cmd == "-h") {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if (cmd == "version" || cmd == "--version") {
+    std::puts("shearbox " SHEARBOX_VERSION);
+    return 0;
+  }
+  std::fprintf(stderr, "shearbox: unknown command '%s'\n\n%s", argv[1], kUsage);
+  return 2;
+}

@@ -1,0 +1,71 @@
+// The contact force law as small stateless functions, read as a pipeline (after LAMMPS GRANULAR):
+// Hertz normal -> normal dashpot -> no-tension clamp -> Mindlin tangential spring + dashpot ->
+// Coulomb limit -> rolling spring + dashpot -> rolling limit. physics.md §2.1, §2.4.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "material.hpp"
+
+namespace shearbox {
+
+// Kinematics of one contact in its own frame: n from the first body to the second, t = perp(n).
+struct ContactKinematics {
+  double delta;   // overlap (m), > 0
+  double r_star;  // effective radius R* (m)
+  double m_star;  // effective mass m* (kg)
+  double vn;      // normal relative velocity of the second body w.r.t. the first, > 0 separating
+  double vt;      // tangential relative velocity at the contact point, along t
+};
+
+struct ContactForce {
+  double fn;  // normal force magnitude, >= 0 (repulsive)
+  double ft;  // tangential force on the first body along t (the second body gets -ft)
+  double kn;  // current normal tangent stiffness, for the time step and the platen servo
+  double kt;  // current tangential stiffness, for the rolling spring
+};
+
+// Caps spring + dashpot at `limit` (Coulomb for forces, mu_r R* Fn for rolling moments). On
+// slip the stored spring takes the capped total, so the dashpot acts inside the limit and a
+// contact that stops slipping holds the limit (physics.md §2.1: "dashpot inside the Coulomb
+// limit"; the same rule for the rolling spring, Ai et al. 2011 model C).
+inline double cap_spring_dashpot(double& spring, double dashpot, double limit) {
+  const double total = spring + dashpot;
+  if (std::abs(total) > limit) {
+    spring = std::copysign(limit, total);
+    return spring;
+  }
+  // The elastic part alone never exceeds the limit either, even while the dashpot opposes it.
+  if (std::abs(spring) > limit) spring = std::copysign(limit, spring);
+  return total;
+}
+
+// Hertz–Mindlin with viscous dashpots and Coulomb limit; updates the tangential history `ft_spring`.
+inline ContactForce hertz_mindlin(const ContactCoefficients& c, const ContactKinematics& k,
+                                  double dt, double& ft_spring) {
+  const double a = std::sqrt(k.r_star * k.delta);  // contact half-width, sqrt(R* delta)
+  const double kn = c.kn_coef * a;                 // kn = 2 E* sqrt(R* delta)
+  const double kt = c.kt_coef * a;                 // kt = 8 G* sqrt(R* delta)
+  const double fn_el = (2.0 / 3.0) * kn * k.delta;  // (4/3) E* sqrt(R*) delta^(3/2)
+  const double damp = std::sqrt(k.m_star * a);      // sqrt(m* sqrt(R* delta))
+  // Normal: vn > 0 when separating, so the dashpot adds to the repulsion on approach. No tension.
+  const double fn = std::max(0.0, fn_el - c.cn_coef * damp * k.vn);
+  // Tangential: incremental spring (a scalar along t rotates with the contact frame in 2D).
+  ft_spring += kt * k.vt * dt;
+  const double ft = cap_spring_dashpot(ft_spring, c.ct_coef * damp * k.vt, c.friction * fn);
+  return {fn, ft, kn, kt};
+}
+
+// Rolling resistance, elastic–plastic spring–dashpot (Ai et al. 2011 model C), physics.md §2.4.
+// w_rel = omega_first - omega_second; returns the moment on the first body (the second gets -M).
+// kt is the tangential stiffness (k_r = kt R*^2); i_roll the equivalent rolling inertia I_r.
+inline double rolling_moment(const ContactCoefficients& c, double r_star, double kt, double fn,
+                             double i_roll, double w_rel, double dt, double& mr_spring) {
+  const double kr = kt * r_star * r_star;
+  mr_spring -= kr * w_rel * dt;
+  const double dashpot = -c.rolling_damping_coef * std::sqrt(i_roll * kr) * w_rel;
+  return cap_spring_dashpot(mr_spring, dashpot, c.rolling_friction * r_star * fn);
+}
+
+}  // namespace shearbox

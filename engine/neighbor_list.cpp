@@ -1,0 +1,156 @@
+#include "neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "errors.hpp"
+
+namespace shearbox {
+
+namespace {
+
+// Carries history from `old` to `fresh` for entries (owner, other) present in both. Both lists
+// have each row sorted by `other`, so a row is merged in one pass.
+void carry_history(const ContactList& old, ContactList& fresh, std::size_t owners) {
+  const std::size_t rows = std::min(owners, old.start.empty() ? 0 : old.start.size() - 1);
+  const bool rolling = !fresh.mr.empty() && !old.mr.empty();
+  const bool touching = !fresh.touching.empty() && !old.touching.empty();
+  for (std::size_t i = 0; i < rows; ++i) {
+    std::uint32_t a = old.start[i];
+    const std::uint32_t a_end = old.start[i + 1];
+    for (std::uint32_t b = fresh.start[i]; b < fresh.start[i + 1] && a < a_end; ++b) {
+      while (a < a_end && old.other[a] < fresh.other[b]) ++a;
+      if (a < a_end && old.other[a] == fresh.other[b]) {
+        fresh.ft[b] = old.ft[a];
+        if (rolling) fresh.mr[b] = old.mr[a];
+        if (touching) fresh.touching[b] = old.touching[a];
+      }
+    }
+  }
+}
+
+void reset(ContactList& list, std::size_t owners) {
+  list.start.assign(owners + 1, 0);
+  list.other.clear();
+}
+
+void finish(ContactList& list, bool rolling, bool touching) {
+  list.ft.assign(list.other.size(), 0.0);
+  list.mr.assign(rolling ? list.other.size() : 0, 0.0);
+  list.touching.assign(touching ? list.other.size() : 0, 0);
+}
+
+}  // namespace
+
+void NeighborSearch::bin(const Particles& p, double cell, Vec2 lo, Vec2 hi) {
+  lo_ = lo;
+  const double w = hi.x - lo.x, h = hi.y - lo.y;
+  // Keep the grid at most ~4 cells per particle: a tiny scene in a big domain stays cheap.
+  const double max_cells = 4.0 * static_cast<double>(p.size()) + 64.0;
+  cell = std::max(cell, std::sqrt(w * h / max_cells));
+  cell_ = cell;
+  nx_ = std::max(1, static_cast<int>(std::ceil(w / cell)));
+  ny_ = std::max(1, static_cast<int>(std::ceil(h / cell)));
+  const std::size_t ncells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
+  cell_start_.assign(ncells + 1, 0);
+  particle_cell_.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int cx = std::clamp(static_cast<int>((p.x[i] - lo.x) / cell), 0, nx_ - 1);
+    const int cy = std::clamp(static_cast<int>((p.y[i] - lo.y) / cell), 0, ny_ - 1);
+    const auto c = static_cast<std::uint32_t>(cy * nx_ + cx);
+    particle_cell_[i] = c;
+    ++cell_start_[c + 1];
+  }
+  for (std::size_t c = 0; c < ncells; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_items_.resize(p.size());
+  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    cell_items_[fill[particle_cell_[i]]++] = static_cast<std::uint32_t>(i);
+  stats_.cells = ncells;
+}
+
+void NeighborSearch::build(const Particles& p, const WallSet& walls, double skin, Vec2 lo, Vec2 hi,
+                           bool rolling, std::int64_t step, ContactList& pairs,
+                           ContactList& wall_pairs) {
+  const std::size_t n = p.size();
+  double r_max = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(p.x[i] >= lo.x && p.x[i] <= hi.x && p.y[i] >= lo.y && p.y[i] <= hi.y)) {
+      const double outside = std::max({lo.x - p.x[i], p.x[i] - hi.x, lo.y - p.y[i], p.y[i] - hi.y});
+      throw NumericalInstability("particle_position", outside,
+                                 0.0, step,
+                                 "particle " + std::to_string(i) +
+                                     " left the domain (value: distance outside it, m)");
+    }
+    r_max = std::max(r_max, p.radius[i]);
+  }
+  bin(p, 2.0 * r_max + skin, lo, hi);
+
+  // Particle pairs: scan the 3x3 block of cells around each particle, keep j > i.
+  ContactList& fresh = scratch_pairs_;
+  reset(fresh, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    row_.clear();
+    const int cx = static_cast<int>(particle_cell_[i] % static_cast<std::uint32_t>(nx_));
+    const int cy = static_cast<int>(particle_cell_[i] / static_cast<std::uint32_t>(nx_));
+    const double xi = p.x[i], yi = p.y[i], ri = p.radius[i] + skin;
+    for (int gy = std::max(0, cy - 1); gy <= std::min(ny_ - 1, cy + 1); ++gy) {
+      for (int gx = std::max(0, cx - 1); gx <= std::min(nx_ - 1, cx + 1); ++gx) {
+        const auto c = static_cast<std::size_t>(gy * nx_ + gx);
+        for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+          const std::uint32_t j = cell_items_[k];
+          if (j <= i) continue;
+          const double dx = p.x[j] - xi, dy = p.y[j] - yi, reach = ri + p.radius[j];
+          if (dx * dx + dy * dy < reach * reach) row_.push_back(j);
+        }
+      }
+    }
+    std::sort(row_.begin(), row_.end());
+    fresh.other.insert(fresh.other.end(), row_.begin(), row_.end());
+    fresh.start[i + 1] = static_cast<std::uint32_t>(fresh.other.size());
+  }
+  finish(fresh, rolling, false);
+  carry_history(pairs, fresh, n);
+  std::swap(pairs, fresh);
+
+  // Particle–wall features: each feature visits the cells its inflated bounding box covers.
+  ContactList& wfresh = scratch_walls_;
+  reset(wfresh, n);
+  const auto& features = walls.features();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> found;  // (particle, feature)
+  for (std::size_t f = 0; f < features.size(); ++f) {
+    const WallFeature& w = features[f];
+    const double x0 = std::min(w.ax, w.kind == WallFeature::face ? w.ax + w.ex : w.ax);
+    const double x1 = std::max(w.ax, w.kind == WallFeature::face ? w.ax + w.ex : w.ax);
+    const double y0 = std::min(w.ay, w.kind == WallFeature::face ? w.ay + w.ey : w.ay);
+    const double y1 = std::max(w.ay, w.kind == WallFeature::face ? w.ay + w.ey : w.ay);
+    const double pad = r_max + skin;
+    const int gx0 = std::max(0, static_cast<int>(std::floor((x0 - pad - lo_.x) / cell_)));
+    const int gx1 = std::min(nx_ - 1, static_cast<int>(std::floor((x1 + pad - lo_.x) / cell_)));
+    const int gy0 = std::max(0, static_cast<int>(std::floor((y0 - pad - lo_.y) / cell_)));
+    const int gy1 = std::min(ny_ - 1, static_cast<int>(std::floor((y1 + pad - lo_.y) / cell_)));
+    for (int gy = gy0; gy <= gy1; ++gy) {
+      for (int gx = gx0; gx <= gx1; ++gx) {
+        const auto c = static_cast<std::size_t>(gy * nx_ + gx);
+        for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+          const std::uint32_t i = cell_items_[k];
+          if (distance_to_feature(w, p.x[i], p.y[i]) < p.radius[i] + skin)
+            found.emplace_back(i, static_cast<std::uint32_t>(f));
+        }
+      }
+    }
+  }
+  std::sort(found.begin(), found.end());
+  for (const auto& [i, f] : found) {
+    ++wfresh.start[i + 1];
+    wfresh.other.push_back(f);
+  }
+  for (std::size_t i = 0; i < n; ++i) wfresh.start[i + 1] += wfresh.start[i];
+  finish(wfresh, rolling, true);
+  carry_history(wall_pairs, wfresh, n);
+  std::swap(wall_pairs, wfresh);
+  ++stats_.builds;
+}
+
+}  // namespace shearbox

@@ -1,0 +1,37 @@
+// Specimen generation by radius expansion (physics.md §3 step 1): disks placed without overlap at
+// a reduced size, then grown inside their walls until a target stress is reached.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+
+#include "vec2.hpp"
+#include "world.hpp"
+
+namespace shearbox {
+
+struct PlacementSpec {
+  Vec2 lo, hi;                 // region to fill (unit: m)
+  std::size_t count = 0;
+  double r_min = 0.0, r_max = 0.0;  // final radii, uniform by number in [r_min, r_max] (unit: m)
+  std::uint64_t seed = 1;
+};
+
+// Adds `count` disks on a jittered grid filling the region. Radii are drawn from the size
+// distribution and then multiplied by one common factor <= 1 so that no two disks overlap and none
+// touches the region's edge; returns that factor (grow by its inverse to reach the drawn sizes).
+double place_disks(World& world, const PlacementSpec& spec);
+
+struct GrowthSpec {
+  double target_stress = 0.0;        // stop when measure() reaches it (unit: Pa)
+  double max_growth_per_event = 2e-3;  // relative radius growth per event, far from the target
+  std::int64_t steps_per_event = 20;   // relaxation steps between growth events
+  std::int64_t max_steps = 2'000'000;  // a growth that has not reached the target by then fails
+};
+
+// Grows all radii by a common factor in small events until measure(world) >= target_stress.
+// The growth slows as the stress approaches the target. Returns the steps taken.
+std::int64_t grow_to_stress(World& world, const GrowthSpec& spec,
+                            const std::function<double(const World&)>& measure);
+
+}  // namespace shearbox

@@ -1,0 +1,49 @@
+// The narrow interface through which a caller (the command line, a service worker) drives and
+// watches an engine run, without the engine knowing who it is: progress, records, cancellation.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string_view>
+
+namespace shearbox {
+
+class World;
+
+struct Progress {
+  std::string_view stage;  // e.g. "generating", "consolidating", "shearing"
+  double fraction = 0.0;   // of the stage, 0..1
+  std::int64_t step = 0;
+  double time_s = 0.0;     // simulated time
+};
+
+struct RunControl {
+  std::function<void(const Progress&)> on_progress;      // may be empty
+  std::function<void(const World&)> on_record;           // may be empty
+  const std::atomic<bool>* cancel = nullptr;             // set by another thread to stop the run
+  std::int64_t cancel_check_every = 64;                  // steps between looks at `cancel`
+  std::int64_t progress_every = 2000;                    // steps between progress reports
+
+  bool cancelled() const { return cancel != nullptr && cancel->load(std::memory_order_relaxed); }
+};
+
+enum class RunOutcome { completed, cancelled };
+
+// One stage of a run: steps `world` until `done(world)` is true, calling `before_step(world)`
+// first on every step (servo control, prescribed motions), `fraction(world)` for progress, and
+// `record_due(world)` after each step to decide whether to call on_record. Any of the three
+// callables but `done` may be empty. Returns `cancelled` as soon as the flag is seen (within
+// cancel_check_every steps); a numerical instability propagates as NumericalInstability.
+struct Stage {
+  std::string_view name;
+  std::function<bool(const World&)> done;
+  std::function<void(World&)> before_step;
+  std::function<double(const World&)> fraction;
+  std::function<bool(const World&)> record_due;
+  std::int64_t max_steps = INT64_MAX;  // a stage that has not finished by then stops the run
+};
+
+RunOutcome run_stage(World& world, const Stage& stage, const RunControl& control);
+
+}  // namespace shearbox

@@ -1,0 +1,443 @@
+#include "world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "contact_law.hpp"
+#include "errors.hpp"
+
+namespace shearbox {
+
+// Per-thread output of the force pass and the integration pass. Threads never share a line.
+struct alignas(64) World::ThreadScratch {
+  std::vector<double> fx, fy, torque;  // force buffer of threads t > 0
+  struct BodyLoad {
+    double fx = 0.0, fy = 0.0, moment = 0.0, stiffness = 0.0;
+    std::int32_t contacts = 0;
+  };
+  std::vector<BodyLoad> body;
+  std::vector<FeatureContact> geometry;  // wall entries of one particle row
+  double k_max = 0.0, overlap_max = 0.0;
+  std::int64_t pair_contacts = 0, wall_contacts = 0;
+  double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
+};
+
+World::World(const WorldConfig& config, const Material& material)
+    : config_(config), material_(material) {
+  if (!(config.thickness > 0.0)) throw InvalidSetup("thickness must be > 0");
+  if (!(config.domain_hi.x > config.domain_lo.x && config.domain_hi.y > config.domain_lo.y))
+    throw InvalidSetup("domain_hi must exceed domain_lo in x and y");
+  if (!(config.time_step.safety > 0.0 && config.time_step.safety <= 1.0))
+    throw InvalidSetup("time_step.safety must lie in (0, 1]");
+  if (config.threads < 1 || config.threads > 64) throw InvalidSetup("threads must lie in [1, 64]");
+  set_material(material);
+  team_ = std::make_unique<ThreadTeam>(config.threads);
+  scratch_.resize(static_cast<std::size_t>(config.threads));
+}
+
+World::~World() = default;
+
+std::size_t World::add_particle(Vec2 position, double radius) {
+  stale_ = true;
+  return particles_.add(position, radius, material_.density, config_.thickness);
+}
+
+void World::set_material(const Material& material) {
+  material_ = material;
+  pair_coef_ = pair_coefficients(material);
+  wall_coef_ = wall_coefficients(material);
+  const bool rolling = material.rolling_friction > 0.0;
+  if (rolling != rolling_) stale_ = true;
+  rolling_ = rolling;
+}
+
+double World::stiffness_floor() const {
+  // kn = kn_coef sqrt(R* delta): a wall contact of the largest disk (R* = r) and a pair of the
+  // largest disks (R* = r/2), both at delta = ratio * r.
+  const double ratio = config_.time_step.reference_overlap_ratio;
+  return std::max(wall_coef_.kn_coef * r_max_ * std::sqrt(ratio),
+                  pair_coef_.kn_coef * r_max_ * std::sqrt(0.5 * ratio));
+}
+
+double World::critical_time_step() const {
+  const double k = std::max(last_.k_max, stiffness_floor());
+  return 2.0 * std::sqrt(m_min_ / k);
+}
+
+void World::prepare() {
+  Particles& p = particles_;
+  const std::size_t n = p.size();
+  r_min_ = std::numeric_limits<double>::infinity();
+  r_max_ = 0.0;
+  m_min_ = std::numeric_limits<double>::infinity();
+  double m_min_all = m_min_, r_sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    r_min_ = std::min(r_min_, p.radius[i]);
+    r_max_ = std::max(r_max_, p.radius[i]);
+    r_sum += p.radius[i];
+    m_min_all = std::min(m_min_all, p.mass[i]);
+    if (p.inv_mass[i] > 0.0) m_min_ = std::min(m_min_, p.mass[i]);
+  }
+  if (!std::isfinite(m_min_)) m_min_ = m_min_all;
+  if (skin_ == 0.0) skin_ = config_.skin > 0.0 ? config_.skin : 0.2 * r_sum / static_cast<double>(n);
+
+  walls_.update_features();
+  search_.build(p, walls_, skin_, config_.domain_lo, config_.domain_hi, rolling_, steps_, pairs_,
+                wall_pairs_);
+  x_built_ = p.x;
+  y_built_ = p.y;
+  max_drift2_ = 0.0;
+  wall_moved_ = 0.0;
+
+  // Split rows so each thread gets about the same number of list entries.
+  const int threads = team_->size();
+  row_begin_.assign(static_cast<std::size_t>(threads) + 1, static_cast<std::uint32_t>(n));
+  row_begin_[0] = 0;
+  const double total = static_cast<double>(pairs_.entries() + wall_pairs_.entries() + n);
+  for (int t = 1, i = 0; t < threads; ++t) {
+    const double target = total * t / threads;
+    while (static_cast<std::size_t>(i) < n &&
+           static_cast<double>(pairs_.start[static_cast<std::size_t>(i)] +
+                               wall_pairs_.start[static_cast<std::size_t>(i)] +
+                               static_cast<std::uint32_t>(i)) < target)
+      ++i;
+    row_begin_[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(i);
+  }
+  for (std::size_t t = 0; t < scratch_.size(); ++t) {
+    ThreadScratch& s = scratch_[t];
+    if (t > 0) {
+      s.fx.assign(n, 0.0);
+      s.fy.assign(n, 0.0);
+      s.torque.assign(n, 0.0);
+    }
+    s.body.assign(walls_.bodies().size(), {});
+  }
+  if (dt_ == 0.0)
+    dt_ = config_.time_step.fixed > 0.0 ? config_.time_step.fixed
+                                        : config_.time_step.safety * critical_time_step();
+  stale_ = false;
+}
+
+void World::step() {
+  if (particles_.size() == 0) throw InvalidSetup("the world has no particles");
+  if (stale_ || 4.0 * max_drift2_ > skin_ * skin_ || std::sqrt(max_drift2_) + wall_moved_ > skin_)
+    prepare();
+  walls_.update_features();
+
+  bool unstable = false;
+  const auto& limits = config_.limits;
+  team_->run([&](int t) {
+    forces(t);
+    team_->barrier();
+    // Every thread reads the same totals, so all agree on whether to integrate.
+    double k_max = 0.0, overlap = 0.0;
+    for (const ThreadScratch& s : scratch_) {
+      k_max = std::max(k_max, s.k_max);
+      overlap = std::max(overlap, s.overlap_max);
+    }
+    const bool dt_too_large =
+        config_.time_step.fixed > 0.0 && k_max > 0.0 && dt_ > 2.0 * std::sqrt(m_min_ / k_max);
+    if (overlap > limits.max_overlap_ratio || dt_too_large || !std::isfinite(k_max)) {
+      if (t == 0) unstable = true;
+      return;
+    }
+    integrate(t);
+  });
+
+  StepStats s;
+  for (const ThreadScratch& ts : scratch_) {
+    s.k_max = std::max(s.k_max, ts.k_max);
+    s.max_overlap_ratio = std::max(s.max_overlap_ratio, ts.overlap_max);
+    s.pair_contacts += ts.pair_contacts;
+    s.wall_contacts += ts.wall_contacts;
+    s.kinetic_energy += ts.kinetic;
+    s.max_speed = std::max(s.max_speed, ts.speed2_max);
+    max_drift2_ = std::max(max_drift2_, ts.drift2_max);
+  }
+  s.max_speed = std::sqrt(s.max_speed);
+  last_ = s;
+  if (unstable) {
+    if (!std::isfinite(s.k_max))
+      throw NumericalInstability("contact_stiffness", s.k_max, 0.0, steps_);
+    if (s.max_overlap_ratio > limits.max_overlap_ratio)
+      throw NumericalInstability("overlap_ratio", s.max_overlap_ratio, limits.max_overlap_ratio,
+                                 steps_, "overlap over the smaller radius");
+    throw NumericalInstability("time_step_s", dt_, 2.0 * std::sqrt(m_min_ / s.k_max), steps_,
+                               "fixed step above the critical step 2 sqrt(m_min / k_max)");
+  }
+  if (!std::isfinite(s.kinetic_energy))
+    throw NumericalInstability("kinetic_energy", s.kinetic_energy, 0.0, steps_,
+                               "not a finite number");
+  const double step_move = s.max_speed * dt_ / r_min_;
+  if (step_move > limits.max_step_displacement_ratio)
+    throw NumericalInstability("step_displacement_ratio", step_move,
+                               limits.max_step_displacement_ratio, steps_,
+                               "largest distance moved in one step over the smallest radius");
+
+  // Wall bodies: sum the per-thread loads (fixed order), then move them.
+  walls_.clear_loads();
+  auto& bodies = walls_.bodies();
+  for (const ThreadScratch& ts : scratch_) {
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      bodies[b].force.x += ts.body[b].fx;
+      bodies[b].force.y += ts.body[b].fy;
+      bodies[b].moment += ts.body[b].moment;
+      bodies[b].stiffness_sum += ts.body[b].stiffness;
+      bodies[b].contacts += ts.body[b].contacts;
+    }
+  }
+  wall_moved_ += walls_.advance(dt_);
+
+  time_ += dt_;
+  ++steps_;
+  if (config_.time_step.fixed <= 0.0) dt_ = config_.time_step.safety * critical_time_step();
+}
+
+void World::forces(int t) {
+  ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
+  s.k_max = s.overlap_max = 0.0;
+  s.pair_contacts = s.wall_contacts = 0;
+  for (auto& b : s.body) b = {};
+  if (t == 0) {
+    std::fill(particles_.fx.begin(), particles_.fx.end(), 0.0);
+    std::fill(particles_.fy.begin(), particles_.fy.end(), 0.0);
+    std::fill(particles_.torque.begin(), particles_.torque.end(), 0.0);
+  }
+  if (rolling_) {
+    pair_forces<true>(t);
+    wall_forces<true>(t);
+  } else {
+    pair_forces<false>(t);
+    wall_forces<false>(t);
+  }
+}
+
+template <bool Rolling>
+void World::pair_forces(int t) {
+  ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
+  Particles& p = particles_;
+  double* const fx = t == 0 ? p.fx.data() : s.fx.data();
+  double* const fy = t == 0 ? p.fy.data() : s.fy.data();
+  double* const tq = t == 0 ? p.torque.data() : s.torque.data();
+  const double* const x = p.x.data();
+  const double* const y = p.y.data();
+  const double* const vx = p.vx.data();
+  const double* const vy = p.vy.data();
+  const double* const w = p.omega.data();
+  const double* const r = p.radius.data();
+  const double* const m = p.mass.data();
+  const std::uint32_t* const start = pairs_.start.data();
+  const std::uint32_t* const other = pairs_.other.data();
+  double* const ft = pairs_.ft.data();
+  double* const mr = pairs_.mr.data();
+  const ContactCoefficients c = pair_coef_;
+  const double dt = dt_;
+  double k_max = 0.0, overlap_max = 0.0;
+  std::int64_t contacts = 0;
+
+  const std::uint32_t end = row_begin_[static_cast<std::size_t>(t) + 1];
+  for (std::uint32_t i = row_begin_[static_cast<std::size_t>(t)]; i < end; ++i) {
+    const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], wi = w[i], ri = r[i], mi = m[i];
+    double fxi = 0.0, fyi = 0.0, tqi = 0.0;
+    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+      const std::uint32_t j = other[k];
+      const double dx = x[j] - xi, dy = y[j] - yi, rj = r[j], rs = ri + rj;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 >= rs * rs) {  // apart: the history ends with the contact (physics.md §2.1)
+        ft[k] = 0.0;
+        if constexpr (Rolling) mr[k] = 0.0;
+        continue;
+      }
+      const double d = std::sqrt(d2), inv_d = 1.0 / d;
+      const double nx = dx * inv_d, ny = dy * inv_d, delta = rs - d, mj = m[j];
+      // Contact point mid-way through the overlap: lever arms r - delta/2.
+      const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
+      const double dvx = vx[j] - vxi, dvy = vy[j] - vyi;
+      ContactKinematics kin;
+      kin.delta = delta;
+      kin.r_star = ri * rj / rs;
+      kin.m_star = mi * mj / (mi + mj);
+      kin.vn = dvx * nx + dvy * ny;
+      kin.vt = -dvx * ny + dvy * nx - (wi * ai + w[j] * aj);
+      const ContactForce f = hertz_mindlin(c, kin, dt, ft[k]);
+      // Force on i: -fn n + ft t, with t = (-ny, nx); j gets the opposite. Both torques are
+      // a * ft (lever arm a n on i and -a n on j, force +-ft t).
+      const double fxk = -f.fn * nx - f.ft * ny, fyk = -f.fn * ny + f.ft * nx;
+      fxi += fxk;
+      fyi += fyk;
+      fx[j] -= fxk;
+      fy[j] -= fyk;
+      tqi += ai * f.ft;
+      tq[j] += aj * f.ft;
+      if constexpr (Rolling) {
+        // I_r: disks rolling about their contact point, I + m r^2 = 1.5 m r^2 (Ai et al. 2011).
+        const double i_roll = 1.0 / (1.0 / (1.5 * mi * ri * ri) + 1.0 / (1.5 * mj * rj * rj));
+        const double mroll =
+            rolling_moment(c, kin.r_star, f.kt, f.fn, i_roll, wi - w[j], dt, mr[k]);
+        tqi += mroll;
+        tq[j] -= mroll;
+      }
+      k_max = std::max(k_max, std::max(f.kn, f.kt));
+      overlap_max = std::max(overlap_max, delta / std::min(ri, rj));
+      ++contacts;
+    }
+    fx[i] += fxi;
+    fy[i] += fyi;
+    tq[i] += tqi;
+  }
+  s.k_max = std::max(s.k_max, k_max);
+  s.overlap_max = std::max(s.overlap_max, overlap_max);
+  s.pair_contacts += contacts;
+}
+
+template <bool Rolling>
+void World::wall_forces(int t) {
+  ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
+  Particles& p = particles_;
+  double* const fx = t == 0 ? p.fx.data() : s.fx.data();
+  double* const fy = t == 0 ? p.fy.data() : s.fy.data();
+  double* const tq = t == 0 ? p.torque.data() : s.torque.data();
+  const std::vector<WallFeature>& features = walls_.features();
+  const std::vector<WallBody>& bodies = walls_.bodies();
+  ContactList& list = wall_pairs_;
+  const ContactCoefficients c = wall_coef_;
+  const double dt = dt_;
+
+  const std::uint32_t end = row_begin_[static_cast<std::size_t>(t) + 1];
+  for (std::uint32_t i = row_begin_[static_cast<std::size_t>(t)]; i < end; ++i) {
+    const std::uint32_t k0 = list.start[i], k1 = list.start[i + 1];
+    if (k0 == k1) continue;
+    const double xi = p.x[i], yi = p.y[i], ri = p.radius[i];
+    // Pass 1: which features own a contact with this disk now.
+    s.geometry.resize(k1 - k0);
+    for (std::uint32_t k = k0; k < k1; ++k) {
+      FeatureContact g = closest_on_feature(features, static_cast<std::int32_t>(list.other[k]), xi, yi);
+      g.owns = g.owns && g.dx * g.dx + g.dy * g.dy < ri * ri;
+      s.geometry[k - k0] = g;
+    }
+    // Pass 2: a disk rolling over a tooth tip passes its contact from a face to the vertex and on
+    // to the next face within one step: carry the spring over instead of starting from zero.
+    for (std::uint32_t k = k0; k < k1; ++k) {
+      if (!s.geometry[k - k0].owns || list.touching[k]) continue;
+      const WallFeature& f = features[list.other[k]];
+      for (std::uint32_t q = k0; q < k1; ++q) {
+        if (q == k || s.geometry[q - k0].owns || !list.touching[q]) continue;
+        const auto fq = static_cast<std::int32_t>(list.other[q]);
+        if (f.adj[0] != fq && f.adj[1] != fq) continue;
+        list.ft[k] = list.ft[q];
+        if constexpr (Rolling) list.mr[k] = list.mr[q];
+        list.touching[q] = 0;
+        list.ft[q] = 0.0;
+        break;
+      }
+    }
+    // Pass 3: forces.
+    for (std::uint32_t k = k0; k < k1; ++k) {
+      const FeatureContact& g = s.geometry[k - k0];
+      if (!g.owns) {
+        list.touching[k] = 0;
+        list.ft[k] = 0.0;
+        if constexpr (Rolling) list.mr[k] = 0.0;
+        continue;
+      }
+      list.touching[k] = 1;
+      const std::int32_t b = features[list.other[k]].body;
+      const WallBody& body = bodies[static_cast<std::size_t>(b)];
+      const double dist = std::sqrt(g.dx * g.dx + g.dy * g.dy);
+      const double nx = g.dx / dist, ny = g.dy / dist, delta = ri - dist;
+      const double ai = ri - 0.5 * delta;
+      const double cx = xi + ai * nx, cy = yi + ai * ny;  // contact point
+      const double rx = cx - body.position.x, ry = cy - body.position.y;
+      // Wall velocity at the contact point, rotation included (physics.md §2.2).
+      const double dvx = body.velocity.x - body.omega * ry - p.vx[i];
+      const double dvy = body.velocity.y + body.omega * rx - p.vy[i];
+      ContactKinematics kin;
+      kin.delta = delta;
+      kin.r_star = ri;
+      kin.m_star = p.mass[i];
+      kin.vn = dvx * nx + dvy * ny;
+      kin.vt = -dvx * ny + dvy * nx - p.omega[i] * ai;
+      const ContactForce f = hertz_mindlin(c, kin, dt, list.ft[k]);
+      const double fxk = -f.fn * nx - f.ft * ny, fyk = -f.fn * ny + f.ft * nx;
+      double mroll = 0.0;
+      if constexpr (Rolling) {
+        const double i_roll = 1.5 * p.mass[i] * ri * ri;
+        mroll = rolling_moment(c, ri, f.kt, f.fn, i_roll, p.omega[i] - body.omega, dt, list.mr[k]);
+      }
+      fx[i] += fxk;
+      fy[i] += fyk;
+      tq[i] += ai * f.ft + mroll;
+      ThreadScratch::BodyLoad& load = s.body[static_cast<std::size_t>(b)];
+      load.fx -= fxk;
+      load.fy -= fyk;
+      load.moment += -(rx * fyk - ry * fxk) - mroll;
+      load.stiffness += f.kn;
+      ++load.contacts;
+      s.k_max = std::max(s.k_max, std::max(f.kn, f.kt));
+      s.overlap_max = std::max(s.overlap_max, delta / ri);
+      ++s.wall_contacts;
+    }
+  }
+}
+
+void World::integrate(int t) {
+  ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
+  Particles& p = particles_;
+  const double dt = dt_;
+  const double alpha = config_.local_damping;
+  const Vec2 g = config_.gravity;
+  const bool applied = p.has_applied_loads;
+  double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
+  const std::uint32_t end = row_begin_[static_cast<std::size_t>(t) + 1];
+  for (std::uint32_t i = row_begin_[static_cast<std::size_t>(t)]; i < end; ++i) {
+    // Sum the other threads' buffers in thread order (deterministic), clearing them for the next
+    // step; p.fx then holds the whole contact force of the step.
+    double fxi = p.fx[i], fyi = p.fy[i], tqi = p.torque[i];
+    for (std::size_t u = 1; u < scratch_.size(); ++u) {
+      ThreadScratch& o = scratch_[u];
+      fxi += o.fx[i];
+      fyi += o.fy[i];
+      tqi += o.torque[i];
+      o.fx[i] = o.fy[i] = o.torque[i] = 0.0;
+    }
+    p.fx[i] = fxi;
+    p.fy[i] = fyi;
+    p.torque[i] = tqi;
+    if (applied) {
+      fxi += p.applied_fx[i];
+      fyi += p.applied_fy[i];
+      tqi += p.applied_torque[i];
+    }
+    const double m = p.mass[i];
+    fxi += m * g.x;
+    fyi += m * g.y;
+    if (alpha > 0.0) {  // PFC local damping: F -= alpha |F| sign(v), per component
+      fxi -= alpha * std::abs(fxi) * (p.vx[i] > 0.0 ? 1.0 : (p.vx[i] < 0.0 ? -1.0 : 0.0));
+      fyi -= alpha * std::abs(fyi) * (p.vy[i] > 0.0 ? 1.0 : (p.vy[i] < 0.0 ? -1.0 : 0.0));
+      tqi -= alpha * std::abs(tqi) * (p.omega[i] > 0.0 ? 1.0 : (p.omega[i] < 0.0 ? -1.0 : 0.0));
+    }
+    // Semi-implicit Euler (physics.md §2.3): velocities first, then positions with them.
+    const double vxi = p.vx[i] + fxi * p.inv_mass[i] * dt;
+    const double vyi = p.vy[i] + fyi * p.inv_mass[i] * dt;
+    const double wi = p.omega[i] + tqi * p.inv_inertia[i] * dt;
+    p.vx[i] = vxi;
+    p.vy[i] = vyi;
+    p.omega[i] = wi;
+    p.x[i] += vxi * dt;
+    p.y[i] += vyi * dt;
+    p.theta[i] += wi * dt;
+    const double v2 = vxi * vxi + vyi * vyi, ri = p.radius[i];
+    kinetic += 0.5 * m * (v2 + 0.5 * ri * ri * wi * wi);  // I = m r^2 / 2
+    // Surface speed of the spin counts too: a rotational blow-up shows there first.
+    speed2_max = std::max(speed2_max, std::max(v2, wi * wi * ri * ri));
+    const double ex = p.x[i] - x_built_[i], ey = p.y[i] - y_built_[i];
+    drift2_max = std::max(drift2_max, ex * ex + ey * ey);
+  }
+  s.kinetic = kinetic;
+  s.speed2_max = speed2_max;
+  s.drift2_max = drift2_max;
+}
+
+}  // namespace shearbox

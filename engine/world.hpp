@@ -1,0 +1,144 @@
+// The DEM world: disks, rigid wall bodies, their contacts, and the time step.
+//
+// A step is a few plain passes over contiguous arrays (after Box2D v3 and LAMMPS):
+//   1. broad phase  - rebuild the Verlet lists if anything moved more than the skin allows;
+//   2. contacts     - particle pairs, then particle–wall features, each a Hertz–Mindlin pipeline
+//                     (contact_law.hpp) that accumulates forces, torques and wall-body loads;
+//   3. checks       - time step against the stable bound, overlaps (physics.md §2.5);
+//   4. integrate    - semi-implicit Euler for translation and rotation (§2.3), wall poses;
+//   5. time step    - the next dt from the current largest stiffness (§2.5).
+// With threads > 1 each thread owns a block of particle rows in pass 2 and writes to its own
+// force buffer; pass 4 sums the buffers in a fixed order, so results do not depend on timing.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "material.hpp"
+#include "neighbor_list.hpp"
+#include "particles.hpp"
+#include "thread_team.hpp"
+#include "vec2.hpp"
+#include "walls.hpp"
+
+namespace shearbox {
+
+struct TimeStepConfig {
+  // dt = safety * dt_c, dt_c = 2 sqrt(m_min / k_max) (physics.md §2.5). [choice] 0.2.
+  double safety = 0.2;
+  // > 0: use this step (unit: s) instead, and stop with numerical_instability if it exceeds dt_c.
+  double fixed = 0.0;
+  // Stiffness floor for the automatic step while no contact is loaded yet: the normal stiffness
+  // of the largest disk against a wall at this overlap / radius (dimensionless).
+  double reference_overlap_ratio = 0.01;
+};
+
+// Thresholds past which a run is declared unstable (physics.md §2.5). [choice] values.
+struct InstabilityLimits {
+  double max_overlap_ratio = 0.5;  // overlap / smaller radius
+  // A particle moving more than this fraction of the smallest radius in one step means the
+  // contact dynamics are no longer resolved: in a stable run the figure is ~1e-4.
+  double max_step_displacement_ratio = 0.1;
+};
+
+struct WorldConfig {
+  double thickness = 1.0;  // out-of-plane thickness b (unit: m); physics.md default 1 m, as PFC2D
+  Vec2 domain_lo{-1.0, -1.0};  // a particle outside [lo, hi] stops the run (unit: m)
+  Vec2 domain_hi{1.0, 1.0};
+  Vec2 gravity;                // (unit: m/s^2); physics.md §2.3 default 0
+  double local_damping = 0.0;  // non-viscous local damping alpha (PFC); 0 = off
+  // Verlet skin (unit: m). 0 picks 0.2 x the mean radius at the first build.
+  double skin = 0.0;
+  TimeStepConfig time_step;
+  InstabilityLimits limits;
+  int threads = 1;
+};
+
+// What the last step measured (the force pass and the integration pass).
+struct StepStats {
+  double k_max = 0.0;              // largest contact stiffness (unit: N/m)
+  double max_overlap_ratio = 0.0;  // largest overlap / smaller radius
+  std::int64_t pair_contacts = 0;
+  std::int64_t wall_contacts = 0;
+  double kinetic_energy = 0.0;     // translational + rotational (unit: J)
+  double max_speed = 0.0;          // (unit: m/s)
+};
+
+class World {
+ public:
+  World(const WorldConfig& config, const Material& material);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  Particles& particles() { return particles_; }
+  const Particles& particles() const { return particles_; }
+  WallSet& walls() { return walls_; }
+  const WallSet& walls() const { return walls_; }
+  const WorldConfig& config() const { return config_; }
+  const Material& material() const { return material_; }
+
+  // Adds a disk of the world's thickness and material density; returns its index.
+  std::size_t add_particle(Vec2 position, double radius);
+  // Switches material constants, e.g. the friction switch after consolidation. Turning rolling
+  // resistance on or off rebuilds the lists (the rolling history exists only while it is on).
+  void set_material(const Material& material);
+  // Call after changing particles (positions, radii, count) other than through step().
+  void invalidate() { stale_ = true; }
+
+  void step();
+  void run(std::int64_t steps) {
+    for (std::int64_t s = 0; s < steps; ++s) step();
+  }
+
+  double dt() const { return dt_; }
+  double time() const { return time_; }
+  std::int64_t step_count() const { return steps_; }
+  const StepStats& last_step() const { return last_; }
+  std::int64_t neighbor_builds() const { return search_.stats().builds; }
+  double skin() const { return skin_; }
+  // dt_c = 2 sqrt(m_min / k_max) for the stiffness of the last step (unit: s).
+  double critical_time_step() const;
+  // Number of live contacts as of the last step.
+  std::int64_t contact_count() const { return last_.pair_contacts + last_.wall_contacts; }
+  // Read access for analysis and tests: the lists and their contact history.
+  const ContactList& pair_list() const { return pairs_; }
+  const ContactList& wall_list() const { return wall_pairs_; }
+
+ private:
+  struct ThreadScratch;
+  void prepare();  // (re)build the lists, derived constants and thread partition
+  void forces(int t);
+  template <bool Rolling>
+  void pair_forces(int t);
+  template <bool Rolling>
+  void wall_forces(int t);
+  void integrate(int t);
+  double stiffness_floor() const;
+
+  WorldConfig config_;
+  Material material_;
+  ContactCoefficients pair_coef_, wall_coef_;
+  Particles particles_;
+  WallSet walls_;
+  NeighborSearch search_;
+  ContactList pairs_, wall_pairs_;
+  std::unique_ptr<ThreadTeam> team_;
+  std::vector<ThreadScratch> scratch_;
+  std::vector<std::uint32_t> row_begin_;  // thread t owns particle rows [row_begin_[t], [t+1])
+
+  bool stale_ = true;
+  bool rolling_ = false;
+  double skin_ = 0.0;
+  double r_min_ = 0.0, m_min_ = 0.0, r_max_ = 0.0;
+  std::vector<double> x_built_, y_built_;  // positions at the last list build
+  double wall_moved_ = 0.0;                // largest wall-point travel since the last build
+  double max_drift2_ = 0.0;                // largest particle travel^2 since the last build
+  double dt_ = 0.0;
+  double time_ = 0.0;
+  std::int64_t steps_ = 0;
+  StepStats last_;
+};
+
+}  // namespace shearbox

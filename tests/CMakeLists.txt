@@ -1,0 +1,20 @@
+# One doctest binary per area; ctest runs each test case on its own so failures are named.
+function(shearbox_test name)
+  add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
+  target_link_libraries(${name} PRIVATE shearbox_engine shearbox_flags doctest::doctest)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  doctest_discover_tests(${name})
+endfunction()
+
+include(${doctest_DIR}/doctest.cmake OPTIONAL RESULT_VARIABLE _doctest_cmake)
+if(NOT _doctest_cmake)
+  message(FATAL_ERROR "doctest.cmake not found next to doctestConfig.cmake")
+endif()
+
+shearbox_test(engine_tests
+  engine/test_contact_impact.cpp
+  engine/test_friction_rolling.cpp
+  engine/test_walls.cpp
+  engine/test_neighbor_search.cpp
+  engine/test_stability.cpp
+  engine/test_run_control.cpp)
