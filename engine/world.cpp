@@ -62,8 +62,23 @@ double World::stiffness_floor() const {
 }
 
 double World::critical_time_step() const {
-  const double k = std::max(last_.k_max, stiffness_floor());
-  return 2.0 * std::sqrt(m_min_ / k);
+  if (m_min_ == 0.0) return std::numeric_limits<double>::infinity();  // nothing built yet
+  return critical_step_for(std::max(last_.k_max, stiffness_floor()));
+}
+
+double World::critical_step_for(double k) const {
+  // Explicit (symplectic Euler) stability bound of a damped oscillator: dt < (2 / w) (sqrt(1 +
+  // z^2) - z), w = sqrt(k / m_eff), z = c / (2 sqrt(k m_eff)). Stiffest modes of the smallest
+  // disks (mass m) at stiffness k (docs/NUMERICS.md derives both):
+  //  - normal, a pair of smallest disks: m_eff = m* = m / 2, z = beta_n;
+  //  - tangential with rolling, same pair: 1/m_eff = 1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j = 6/m,
+  //    z = beta_t sqrt(m* / m_eff) = beta_t sqrt(3).
+  // Undamped this is sqrt(2 m / k) and 2 sqrt(m / (6 k)); the bare 2 sqrt(m / k) of physics.md
+  // §2.5 is larger than both, and with beta = 1 about 9x larger than the tangential bound.
+  const double bn = material_.damping_ratio_normal, bt = material_.damping_ratio_shear * std::sqrt(3.0);
+  const double normal = std::sqrt(2.0 * m_min_ / k) * (std::sqrt(1.0 + bn * bn) - bn);
+  const double tangential = 2.0 * std::sqrt(m_min_ / (6.0 * k)) * (std::sqrt(1.0 + bt * bt) - bt);
+  return std::min(normal, tangential);
 }
 
 void World::prepare() {
@@ -138,7 +153,7 @@ void World::step() {
       overlap = std::max(overlap, s.overlap_max);
     }
     const bool dt_too_large =
-        config_.time_step.fixed > 0.0 && k_max > 0.0 && dt_ > 2.0 * std::sqrt(m_min_ / k_max);
+        config_.time_step.fixed > 0.0 && k_max > 0.0 && dt_ > critical_step_for(k_max);
     if (overlap > limits.max_overlap_ratio || dt_too_large || !std::isfinite(k_max)) {
       if (t == 0) unstable = true;
       return;
@@ -164,8 +179,8 @@ void World::step() {
     if (s.max_overlap_ratio > limits.max_overlap_ratio)
       throw NumericalInstability("overlap_ratio", s.max_overlap_ratio, limits.max_overlap_ratio,
                                  steps_, "overlap over the smaller radius");
-    throw NumericalInstability("time_step_s", dt_, 2.0 * std::sqrt(m_min_ / s.k_max), steps_,
-                               "fixed step above the critical step 2 sqrt(m_min / k_max)");
+    throw NumericalInstability("time_step_s", dt_, critical_step_for(s.k_max), steps_,
+                               "fixed step above the critical step of the stiffest damped mode");
   }
   if (!std::isfinite(s.kinetic_energy))
     throw NumericalInstability("kinetic_energy", s.kinetic_energy, 0.0, steps_,

@@ -25,8 +25,12 @@
 namespace shearbox {
 
 struct TimeStepConfig {
-  // dt = safety * dt_c, dt_c = 2 sqrt(m_min / k_max) (physics.md §2.5). [choice] 0.2.
-  double safety = 0.2;
+  // dt = safety * dt_c, dt_c the stability bound of the stiffest damped mode (normal, or
+  // tangential with rolling) of the smallest disks at the largest stiffness k_max. physics.md
+  // §2.5 writes dt_c = 2 sqrt(m_min / k_max) with safety 0.2; with its damping ratios of 1 that is
+  // 1.8x the real bound of the tangential mode and heats a sheared packing ~100-fold in kinetic
+  // energy (docs/NUMERICS.md). [choice] 0.5 of the damped bound.
+  double safety = 0.5;
   // > 0: use this step (unit: s) instead, and stop with numerical_instability if it exceeds dt_c.
   double fixed = 0.0;
   // Stiffness floor for the automatic step while no contact is loaded yet: the normal stiffness
@@ -98,7 +102,7 @@ class World {
   const StepStats& last_step() const { return last_; }
   std::int64_t neighbor_builds() const { return search_.stats().builds; }
   double skin() const { return skin_; }
-  // dt_c = 2 sqrt(m_min / k_max) for the stiffness of the last step (unit: s).
+  // Stability bound of the stiffest damped mode at the stiffness of the last step (unit: s).
   double critical_time_step() const;
   // Number of live contacts as of the last step.
   std::int64_t contact_count() const { return last_.pair_contacts + last_.wall_contacts; }
@@ -116,6 +120,7 @@ class World {
   void wall_forces(int t);
   void integrate(int t);
   double stiffness_floor() const;
+  double critical_step_for(double k) const;
 
   WorldConfig config_;
   Material material_;

@@ -44,3 +44,39 @@ inline WallBody segment_wall(Vec2 a, Vec2 b, const char* name = "wall") {
 inline double rel_err(double got, double want) { return std::abs(got - want) / std::abs(want); }
 
 }  // namespace shearbox::test
+
+#include "engine/packing.hpp"
+
+namespace shearbox::test {
+
+// A square box of four flat wall bodies (0 bottom, 1 right, 2 top, 3 left) of side `side`,
+// filled with `count` disks (radii uniform in [r_min, r_max]) grown until the mean wall stress
+// reaches `stress`. Used as the "loaded dense packing" of the stability and determinism tests.
+inline double mean_wall_stress(const World& w, double side) {
+  const auto& b = w.walls().bodies();
+  const double sum = std::abs(b[0].force.y) + std::abs(b[2].force.y) + std::abs(b[1].force.x) +
+                     std::abs(b[3].force.x);
+  return sum / (4.0 * side * w.config().thickness);
+}
+
+inline void fill_loaded_box(World& w, double side, std::size_t count, double r_min, double r_max,
+                            std::uint64_t seed, double stress) {
+  const double pad = 0.2 * side;
+  w.walls().add(segment_wall({-pad, 0.0}, {side + pad, 0.0}, "bottom"));
+  w.walls().add(segment_wall({side, -pad}, {side, side + pad}, "right"));
+  w.walls().add(segment_wall({-pad, side}, {side + pad, side}, "top"));
+  w.walls().add(segment_wall({0.0, -pad}, {0.0, side + pad}, "left"));
+  place_disks(w, {{0.0, 0.0}, {side, side}, count, r_min, r_max, seed});
+  GrowthSpec g;
+  g.target_stress = stress;
+  grow_to_stress(w, g, [side](const World& world) { return mean_wall_stress(world, side); });
+}
+
+inline WorldConfig box_world_config(double side) {
+  WorldConfig c;
+  c.domain_lo = {-0.5 * side, -0.5 * side};
+  c.domain_hi = {1.5 * side, 1.5 * side};
+  return c;
+}
+
+}  // namespace shearbox::test

@@ -1,1 +1,175 @@
+// Numerical stability (physics.md §2.5): a loaded dense packing at the default safety factor runs
+// 10^5 steps with bounded energy; a step forced above the stable bound, a blown-up state, an
+// excessive overlap each stop the run with numerical_instability naming the quantity. Two runs
+// with one seed are bit-identical.
 #include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "engine/errors.hpp"
+#include "engine/world.hpp"
+#include "support.hpp"
+
+using namespace shearbox;
+using namespace shearbox::test;
+
+namespace {
+constexpr double kSide = 0.014;  // m
+constexpr std::size_t kCount = 400;
+constexpr double kRmin = 0.175e-3, kRmax = 0.525e-3;  // diameters 0.35–1.05 mm (physics.md §1)
+
+Material shear_material() {
+  Material m;  // physics.md §1 defaults: mu 0.5 / 0.9, damping ratios 1.0
+  m.rolling_friction = 0.1;
+  return m;
+}
+
+std::unique_ptr<World> loaded_box(std::uint64_t seed, int threads = 1, double stress = 100e3) {
+  WorldConfig c = box_world_config(kSide);
+  c.threads = threads;
+  Material consolidation = shear_material();
+  consolidation.friction = 0.1;
+  consolidation.rolling_friction = 0.0;
+  auto w = std::make_unique<World>(c, consolidation);
+  fill_loaded_box(*w, kSide, kCount, kRmin, kRmax, seed, stress);
+  w->set_material(shear_material());
+  return w;
+}
+}  // namespace
+
+TEST_CASE("a loaded dense packing runs 10^5 steps at the default safety with bounded energy") {
+  auto w = loaded_box(3);
+  // Cyclic shear under load: the roof swings +-0.3 mm sideways with a 0.05 s period, so walls,
+  // contacts and sliding all stay active for the whole run (a steady one-way shear would pile
+  // the grains into a corner of this small fixed box, which is a different test).
+  const double amplitude = 0.3e-3, omega = 2.0 * 3.14159265358979 / 0.05;
+  double early = 0.0, late = 0.0, overlap_early = 0.0, overlap_late = 0.0;
+  for (int s = 0; s < 100000; ++s) {
+    w->walls().bodies()[2].velocity = {amplitude * omega * std::cos(omega * w->time()), 0.0};
+    w->step();
+    const double ke = w->last_step().kinetic_energy;
+    REQUIRE(std::isfinite(ke));
+    const double overlap = w->last_step().max_overlap_ratio;
+    if (s < 10000) early = std::max(early, ke), overlap_early = std::max(overlap_early, overlap);
+    if (s >= 50000) late = std::max(late, ke), overlap_late = std::max(overlap_late, overlap);
+  }
+  CHECK(late <= early);  // no growth: the steady sheared state stays below the start-up transient
+  CHECK(overlap_late < 1.5 * overlap_early);  // overlaps do not creep up either
+  const double stress = mean_wall_stress(*w, kSide);
+  CHECK(stress > 50e3);  // still loaded, not blown apart
+  CHECK(stress < 200e3);
+  CHECK(w->dt() < w->critical_time_step());
+}
+
+TEST_CASE("a step forced far above the stable bound stops with numerical_instability") {
+  auto probe = loaded_box(4);
+  const double dt_auto = probe->dt();
+  for (double factor : {10.0, 30.0}) {
+    CAPTURE(factor);
+    WorldConfig c = box_world_config(kSide);
+    Material consolidation = shear_material();
+    consolidation.friction = 0.1;
+    consolidation.rolling_friction = 0.0;
+    World w(c, consolidation);
+    fill_loaded_box(w, kSide, kCount, kRmin, kRmax, 4, 100e3);
+    // Rebuild the same state with a fixed step: copy the grown packing into a fixed-step world.
+    WorldConfig fixed = c;
+    fixed.time_step.fixed = factor * dt_auto;
+    World f(fixed, shear_material());
+    for (std::size_t i = 0; i < w.particles().size(); ++i)
+      f.add_particle({w.particles().x[i], w.particles().y[i]}, w.particles().radius[i]);
+    for (const WallBody& b : w.walls().bodies()) f.walls().add(b);
+    bool threw = false;
+    try {
+      f.run(100000);
+    } catch (const NumericalInstability& e) {
+      threw = true;
+      CHECK(e.quantity() == "time_step_s");
+      CHECK(e.value() == doctest::Approx(factor * dt_auto));
+      CHECK(e.value() > e.limit());
+      CHECK(e.step() == 0);  // caught before any state was advanced with it
+    }
+    CHECK(threw);
+  }
+}
+
+TEST_CASE("blown-up states stop the run with the quantity named") {
+  WorldConfig c;
+  c.domain_lo = {-0.01, -0.01};
+  c.domain_hi = {0.01, 0.01};
+  SUBCASE("overlap beyond half the smaller radius") {
+    World w(c, Material{});
+    w.add_particle({0.0, 0.0}, 1e-3);
+    w.add_particle({1.2e-3, 0.0}, 0.5e-3);  // overlap 0.3 mm = 0.6 of the smaller radius
+    try {
+      w.step();
+      FAIL("no exception");
+    } catch (const NumericalInstability& e) {
+      CHECK(e.quantity() == "overlap_ratio");
+      CHECK(e.value() == doctest::Approx(0.6));
+    }
+  }
+  SUBCASE("a non-finite velocity") {
+    World w(c, Material{});
+    w.add_particle({0.0, 0.0}, 1e-3);
+    w.particles().vx[0] = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_AS(w.step(), NumericalInstability);
+  }
+  SUBCASE("a particle leaving the domain") {
+    World w(c, Material{});
+    w.add_particle({0.0, 0.0}, 1e-3);
+    w.particles().vx[0] = 1.0;  // slow enough per step, but it keeps going
+    try {
+      w.run(1'000'000);
+      FAIL("no exception");
+    } catch (const NumericalInstability& e) {
+      CHECK(e.quantity() == "particle_position");
+    }
+  }
+  SUBCASE("a particle jumping a tenth of the smallest radius in one step") {
+    World w(c, Material{});
+    w.add_particle({0.0, 0.0}, 1e-3);
+    w.step();
+    w.particles().vx[0] = 0.2e-3 / w.dt();
+    try {
+      w.run(10);
+      FAIL("no exception");
+    } catch (const NumericalInstability& e) {
+      CHECK(e.quantity() == "step_displacement_ratio");
+    }
+  }
+}
+
+TEST_CASE("determinism: two runs with one seed are bit-identical") {
+  for (int threads : {1, 2}) {
+    CAPTURE(threads);
+    auto a = loaded_box(9, threads), b = loaded_box(9, threads);
+    a->walls().bodies()[2].velocity = {0.01, 0.0};
+    b->walls().bodies()[2].velocity = {0.01, 0.0};
+    a->run(3000);
+    b->run(3000);
+    const Particles &pa = a->particles(), &pb = b->particles();
+    REQUIRE(pa.size() == pb.size());
+    CHECK(std::memcmp(pa.x.data(), pb.x.data(), pa.size() * sizeof(double)) == 0);
+    CHECK(std::memcmp(pa.y.data(), pb.y.data(), pa.size() * sizeof(double)) == 0);
+    CHECK(std::memcmp(pa.omega.data(), pb.omega.data(), pa.size() * sizeof(double)) == 0);
+    CHECK(a->walls().bodies()[0].force.y == b->walls().bodies()[0].force.y);
+  }
+  // A different seed gives a different packing (the comparison above could fail).
+  auto c = loaded_box(10), d = loaded_box(9);
+  CHECK(c->particles().x != d->particles().x);
+}
+
+TEST_CASE("two threads give the same physics as one") {
+  auto one = loaded_box(5, 1), two = loaded_box(5, 2);
+  // Summation order differs between thread counts, so compare figures, not bits.
+  one->run(2000);
+  two->run(2000);
+  CHECK(two->last_step().pair_contacts ==
+        doctest::Approx(static_cast<double>(one->last_step().pair_contacts)).epsilon(0.05));
+  CHECK(mean_wall_stress(*two, kSide) ==
+        doctest::Approx(mean_wall_stress(*one, kSide)).epsilon(0.05));
+}
