@@ -1,1 +1,2 @@
-
+add_executable(engine_throughput engine_throughput.cpp)
+target_link_libraries(engine_throughput PRIVATE shearbox_engine shearbox_flags)

@@ -40,11 +40,16 @@ std::int64_t grow_to_stress(World& world, const GrowthSpec& spec,
   Particles& p = world.particles();
   const double density = world.material().density, thickness = world.config().thickness;
   std::int64_t steps = 0;
+  const double alpha = world.config().local_damping;
+  world.set_local_damping(spec.local_damping);
   for (;;) {
     world.run(spec.steps_per_event);
     steps += spec.steps_per_event;
     const double stress = measure(world);
-    if (stress >= spec.target_stress) return steps;
+    if (stress >= spec.target_stress) {
+      world.set_local_damping(alpha);
+      return steps;
+    }
     if (steps >= spec.max_steps)
       throw StageLimitExceeded("radius growth reached " + std::to_string(stress) + " Pa of " +
                                std::to_string(spec.target_stress) + " Pa in " +

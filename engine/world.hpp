@@ -88,6 +88,8 @@ class World {
   // Switches material constants, e.g. the friction switch after consolidation. Turning rolling
   // resistance on or off rebuilds the lists (the rolling history exists only while it is on).
   void set_material(const Material& material);
+  // Non-viscous local damping alpha (PFC), e.g. 0.7 while a packing is grown to equilibrium.
+  void set_local_damping(double alpha) { config_.local_damping = alpha; }
   // Call after changing particles (positions, radii, count) other than through step().
   void invalidate() { stale_ = true; }
 
