@@ -30,11 +30,16 @@ Options parse(int argc, char** argv) {
   for (int k = 1; k + 1 < argc; k += 2) {
     const std::string a = argv[k];
     const char* v = argv[k + 1];
-    if (a == "--particles") o.particles = std::strtoul(v, nullptr, 10);
-    else if (a == "--threads") o.threads = std::atoi(v);
-    else if (a == "--steps") o.steps = std::strtoll(v, nullptr, 10);
-    else if (a == "--rolling") o.rolling = std::atof(v);
-    else if (a == "--seed") o.seed = std::strtoull(v, nullptr, 10);
+    if (a == "--particles")
+      o.particles = std::strtoul(v, nullptr, 10);
+    else if (a == "--threads")
+      o.threads = std::atoi(v);
+    else if (a == "--steps")
+      o.steps = std::strtoll(v, nullptr, 10);
+    else if (a == "--rolling")
+      o.rolling = std::atof(v);
+    else if (a == "--seed")
+      o.seed = std::strtoull(v, nullptr, 10);
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       std::exit(2);
@@ -43,7 +48,8 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-// Appends sawtooth points after (x0, y) up to x1 at height y, teeth of pitch `tooth` pointing `dir` (+1 up, -1 down).
+// Appends sawtooth points after (x0, y) up to x1 at height y, teeth of pitch `tooth` pointing `dir`
+// (+1 up, -1 down).
 void add_sawtooth(Polyline& line, double x0, double x1, double y, double tooth, int dir) {
   const int n = 2 * static_cast<int>(std::ceil((x1 - x0) / tooth));  // even: ends at height y
   for (int k = 1; k <= n; ++k)  // k = 0 is the point the line already ends at
@@ -104,15 +110,16 @@ int main(int argc, char** argv) {
     return 0.5 * (std::abs(b[0].force.y) + std::abs(b[1].force.y)) / (width * c.thickness);
   });
   const double prep_s = seconds_since(t_prep);
-  std::fprintf(stderr, "grown in %lld steps (%.1f s): max overlap ratio %.3f, kinetic energy %.3g J\n",
+  std::fprintf(stderr,
+               "grown in %lld steps (%.1f s): max overlap ratio %.3f, kinetic energy %.3g J\n",
                static_cast<long long>(grow_steps), prep_s, w.last_step().max_overlap_ratio,
                w.last_step().kinetic_energy);
 
   Material shear;  // physics.md §1 defaults: mu 0.5 / 0.9, damping ratios 1
   shear.rolling_friction = o.rolling;
   w.set_material(shear);
-  // Shear at inertial number I = gamma_dot d50 sqrt(rho / sigma) = 1e-3 with gamma_dot = v / h_band,
-  // h_band = 10 d50 (physics.md §3.1).
+  // Shear at inertial number I = gamma_dot d50 sqrt(rho / sigma) = 1e-3 with gamma_dot = v /
+  // h_band, h_band = 10 d50 (physics.md §3.1).
   const double d50 = 0.7e-3, v = 1e-3 * 10.0 * d50 / (d50 * std::sqrt(shear.density / stress));
   w.walls().bodies()[1].velocity = {v, 0.0};
   w.run(1000);  // warm-up: the shear front starts, the lists settle

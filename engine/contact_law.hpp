@@ -41,12 +41,13 @@ inline double cap_spring_dashpot(double& spring, double dashpot, double limit) {
   return total;
 }
 
-// Hertz–Mindlin with viscous dashpots and Coulomb limit; updates the tangential history `ft_spring`.
+// Hertz–Mindlin with viscous dashpots and Coulomb limit; updates the tangential history
+// `ft_spring`.
 inline ContactForce hertz_mindlin(const ContactCoefficients& c, const ContactKinematics& k,
                                   double dt, double& ft_spring) {
-  const double a = std::sqrt(k.r_star * k.delta);  // contact half-width, sqrt(R* delta)
-  const double kn = c.kn_coef * a;                 // kn = 2 E* sqrt(R* delta)
-  const double kt = c.kt_coef * a;                 // kt = 8 G* sqrt(R* delta)
+  const double a = std::sqrt(k.r_star * k.delta);   // contact half-width, sqrt(R* delta)
+  const double kn = c.kn_coef * a;                  // kn = 2 E* sqrt(R* delta)
+  const double kt = c.kt_coef * a;                  // kt = 8 G* sqrt(R* delta)
   const double fn_el = (2.0 / 3.0) * kn * k.delta;  // (4/3) E* sqrt(R*) delta^(3/2)
   const double damp = std::sqrt(k.m_star * a);      // sqrt(m* sqrt(R* delta))
   // Normal: vn > 0 when separating, so the dashpot adds to the repulsion on approach. No tension.

@@ -5,12 +5,12 @@ namespace shearbox {
 
 // What a request sets. Every field carries its unit.
 struct Material {
-  double density = 2650.0;         // (unit: kg/m^3)
-  double shear_modulus = 29e9;     // G of the grains (unit: Pa)
-  double poisson = 0.3;            // nu (dimensionless)
-  double friction = 0.5;           // particle–particle Coulomb coefficient mu
-  double wall_friction = 0.9;      // particle–wall Coulomb coefficient
-  double rolling_friction = 0.0;   // mu_r (dimensionless); 0 switches the rolling model off
+  double density = 2650.0;            // (unit: kg/m^3)
+  double shear_modulus = 29e9;        // G of the grains (unit: Pa)
+  double poisson = 0.3;               // nu (dimensionless)
+  double friction = 0.5;              // particle–particle Coulomb coefficient mu
+  double wall_friction = 0.9;         // particle–wall Coulomb coefficient
+  double rolling_friction = 0.0;      // mu_r (dimensionless); 0 switches the rolling model off
   double damping_ratio_normal = 1.0;  // beta_n, fraction of critical
   double damping_ratio_shear = 1.0;   // beta_t, fraction of critical
   // Rolling dashpot ratio eta_r of Ai et al. (2011) model C. [choice] 0.3: their recommended value,

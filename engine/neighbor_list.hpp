@@ -35,8 +35,8 @@ class NeighborSearch {
   // Rebuilds both lists for the current positions. Entries within `skin` of contact are kept;
   // history of entries present before and after is carried over. Throws NumericalInstability
   // (quantity particle_position) for a particle outside [lo, hi].
-  void build(const Particles& p, const WallSet& walls, double skin, Vec2 lo, Vec2 hi,
-             bool rolling, std::int64_t step, ContactList& pairs, ContactList& wall_pairs);
+  void build(const Particles& p, const WallSet& walls, double skin, Vec2 lo, Vec2 hi, bool rolling,
+             std::int64_t step, ContactList& pairs, ContactList& wall_pairs);
   const NeighborSearchStats& stats() const { return stats_; }
 
  private:

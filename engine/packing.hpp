@@ -11,7 +11,7 @@
 namespace shearbox {
 
 struct PlacementSpec {
-  Vec2 lo, hi;                 // region to fill (unit: m)
+  Vec2 lo, hi;  // region to fill (unit: m)
   std::size_t count = 0;
   double r_min = 0.0, r_max = 0.0;  // final radii, uniform by number in [r_min, r_max] (unit: m)
   std::uint64_t seed = 1;
@@ -23,7 +23,7 @@ struct PlacementSpec {
 double place_disks(World& world, const PlacementSpec& spec);
 
 struct GrowthSpec {
-  double target_stress = 0.0;        // stop when measure() reaches it (unit: Pa)
+  double target_stress = 0.0;          // stop when measure() reaches it (unit: Pa)
   double max_growth_per_event = 2e-3;  // relative radius growth per event, far from the target
   std::int64_t steps_per_event = 20;   // relaxation steps between growth events
   std::int64_t max_steps = 2'000'000;  // a growth that has not reached the target by then fails

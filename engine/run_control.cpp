@@ -13,8 +13,8 @@ RunOutcome run_stage(World& world, const Stage& stage, const RunControl& control
   const std::int64_t report = std::max<std::int64_t>(1, control.progress_every);
   auto progress = [&](double fraction) {
     if (control.on_progress)
-      control.on_progress({stage.name, std::clamp(fraction, 0.0, 1.0), world.step_count(),
-                           world.time()});
+      control.on_progress(
+          {stage.name, std::clamp(fraction, 0.0, 1.0), world.step_count(), world.time()});
   };
   progress(stage.fraction ? stage.fraction(world) : 0.0);
   for (std::int64_t n = 0; !stage.done(world); ++n) {

@@ -15,15 +15,15 @@ struct Progress {
   std::string_view stage;  // e.g. "generating", "consolidating", "shearing"
   double fraction = 0.0;   // of the stage, 0..1
   std::int64_t step = 0;
-  double time_s = 0.0;     // simulated time
+  double time_s = 0.0;  // simulated time
 };
 
 struct RunControl {
-  std::function<void(const Progress&)> on_progress;      // may be empty
-  std::function<void(const World&)> on_record;           // may be empty
-  const std::atomic<bool>* cancel = nullptr;             // set by another thread to stop the run
-  std::int64_t cancel_check_every = 64;                  // steps between looks at `cancel`
-  std::int64_t progress_every = 2000;                    // steps between progress reports
+  std::function<void(const Progress&)> on_progress;  // may be empty
+  std::function<void(const World&)> on_record;       // may be empty
+  const std::atomic<bool>* cancel = nullptr;         // set by another thread to stop the run
+  std::int64_t cancel_check_every = 64;              // steps between looks at `cancel`
+  std::int64_t progress_every = 2000;                // steps between progress reports
 
   bool cancelled() const { return cancel != nullptr && cancel->load(std::memory_order_relaxed); }
 };

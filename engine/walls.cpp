@@ -39,8 +39,7 @@ FeatureContact closest_on_feature(const std::vector<WallFeature>& all, std::int3
 double distance_to_feature(const WallFeature& f, double cx, double cy) {
   double px = f.ax, py = f.ay;
   if (f.kind == WallFeature::face) {
-    const double t =
-        std::clamp(((cx - f.ax) * f.ex + (cy - f.ay) * f.ey) * f.inv_len2, 0.0, 1.0);
+    const double t = std::clamp(((cx - f.ax) * f.ex + (cy - f.ay) * f.ey) * f.inv_len2, 0.0, 1.0);
     px += t * f.ex;
     py += t * f.ey;
   }
@@ -74,7 +73,8 @@ void WallSet::add(WallBody body) {
       f.body = b;
       const bool has_in = line.closed || v > 0;
       const bool has_out = line.closed || v + 1 < n;
-      f.adj[0] = has_in ? first_face + static_cast<std::int32_t>((v + segments - 1) % segments) : -1;
+      f.adj[0] =
+          has_in ? first_face + static_cast<std::int32_t>((v + segments - 1) % segments) : -1;
       f.adj[1] = has_out ? first_face + static_cast<std::int32_t>(v % segments) : -1;
       features_.push_back(f);
       local_.push_back({line.points[v], line.points[v]});

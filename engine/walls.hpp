@@ -26,15 +26,15 @@ struct Polyline {
 // A rigid body moved by prescribed velocity and spin (a servo may change them between steps).
 struct WallBody {
   std::string name;
-  Vec2 position;         // reference point in the world; moments are taken about it (unit: m)
-  double angle = 0.0;    // rotation of the body frame (unit: rad, counter-clockwise)
-  Vec2 velocity;         // (unit: m/s)
-  double omega = 0.0;    // (unit: rad/s)
+  Vec2 position;       // reference point in the world; moments are taken about it (unit: m)
+  double angle = 0.0;  // rotation of the body frame (unit: rad, counter-clockwise)
+  Vec2 velocity;       // (unit: m/s)
+  double omega = 0.0;  // (unit: rad/s)
   std::vector<Polyline> polylines;
 
   // Accumulated by the last step: what the particles exert on the body.
-  Vec2 force;                // (unit: N)
-  double moment = 0.0;       // about `position` (unit: N m)
+  Vec2 force;                  // (unit: N)
+  double moment = 0.0;         // about `position` (unit: N m)
   double stiffness_sum = 0.0;  // sum of kn over its contacts (unit: N/m), for servo gains
   std::int32_t contacts = 0;
 };
@@ -42,8 +42,8 @@ struct WallBody {
 // One feature of a polyline, in world coordinates, refreshed each step from its body's pose.
 struct WallFeature {
   enum Kind : std::int32_t { face = 0, vertex = 1 };
-  double ax, ay;  // face: start point; vertex: the point (unit: m)
-  double ex, ey;  // face: end minus start; vertex: unused
+  double ax, ay;    // face: start point; vertex: the point (unit: m)
+  double ex, ey;    // face: end minus start; vertex: unused
   double inv_len2;  // face: 1 / |e|^2
   std::int32_t kind;
   std::int32_t body;

@@ -75,7 +75,8 @@ double World::critical_step_for(double k) const {
   //    z = beta_t sqrt(m* / m_eff) = beta_t sqrt(3).
   // Undamped this is sqrt(2 m / k) and 2 sqrt(m / (6 k)); the bare 2 sqrt(m / k) of physics.md
   // §2.5 is larger than both, and with beta = 1 about 9x larger than the tangential bound.
-  const double bn = material_.damping_ratio_normal, bt = material_.damping_ratio_shear * std::sqrt(3.0);
+  const double bn = material_.damping_ratio_normal,
+               bt = material_.damping_ratio_shear * std::sqrt(3.0);
   const double normal = std::sqrt(2.0 * m_min_ / k) * (std::sqrt(1.0 + bn * bn) - bn);
   const double tangential = 2.0 * std::sqrt(m_min_ / (6.0 * k)) * (std::sqrt(1.0 + bt * bt) - bt);
   return std::min(normal, tangential);
@@ -96,7 +97,8 @@ void World::prepare() {
     if (p.inv_mass[i] > 0.0) m_min_ = std::min(m_min_, p.mass[i]);
   }
   if (!std::isfinite(m_min_)) m_min_ = m_min_all;
-  if (skin_ == 0.0) skin_ = config_.skin > 0.0 ? config_.skin : 0.2 * r_sum / static_cast<double>(n);
+  if (skin_ == 0.0)
+    skin_ = config_.skin > 0.0 ? config_.skin : 0.2 * r_sum / static_cast<double>(n);
 
   walls_.update_features();
   search_.build(p, walls_, skin_, config_.domain_lo, config_.domain_hi, rolling_, steps_, pairs_,
@@ -214,7 +216,8 @@ void World::forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   s.k_max = s.overlap_max = 0.0;
   s.pair_contacts = s.wall_contacts = 0;
-  for (auto& b : s.body) b = {};
+  for (auto& b : s.body)
+    b = {};
   if (t == 0) {
     std::fill(particles_.fx.begin(), particles_.fx.end(), 0.0);
     std::fill(particles_.fy.begin(), particles_.fy.end(), 0.0);
@@ -328,7 +331,8 @@ void World::wall_forces(int t) {
     // Pass 1: which features own a contact with this disk now.
     s.geometry.resize(k1 - k0);
     for (std::uint32_t k = k0; k < k1; ++k) {
-      FeatureContact g = closest_on_feature(features, static_cast<std::int32_t>(list.other[k]), xi, yi);
+      FeatureContact g =
+          closest_on_feature(features, static_cast<std::int32_t>(list.other[k]), xi, yi);
       g.owns = g.owns && g.dx * g.dx + g.dy * g.dy < ri * ri;
       s.geometry[k - k0] = g;
     }

@@ -65,8 +65,8 @@ struct StepStats {
   double max_overlap_ratio = 0.0;  // largest overlap / smaller radius
   std::int64_t pair_contacts = 0;
   std::int64_t wall_contacts = 0;
-  double kinetic_energy = 0.0;     // translational + rotational (unit: J)
-  double max_speed = 0.0;          // (unit: m/s)
+  double kinetic_energy = 0.0;  // translational + rotational (unit: J)
+  double max_speed = 0.0;       // (unit: m/s)
 };
 
 class World {
@@ -95,7 +95,8 @@ class World {
 
   void step();
   void run(std::int64_t steps) {
-    for (std::int64_t s = 0; s < steps; ++s) step();
+    for (std::int64_t s = 0; s < steps; ++s)
+      step();
   }
 
   double dt() const { return dt_; }

@@ -41,7 +41,9 @@ inline WallBody segment_wall(Vec2 a, Vec2 b, const char* name = "wall") {
   return body;
 }
 
-inline double rel_err(double got, double want) { return std::abs(got - want) / std::abs(want); }
+inline double rel_err(double got, double want) {
+  return std::abs(got - want) / std::abs(want);
+}
 
 }  // namespace shearbox::test
 

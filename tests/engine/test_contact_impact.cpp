@@ -82,8 +82,12 @@ ImpactResult wall_impact(double vn, double vt, double friction, double damping, 
   return out;
 }
 
-double e_star_pair(const Material& m) { return youngs_modulus(m) / (2.0 * (1.0 - m.poisson * m.poisson)); }
-double e_star_wall(const Material& m) { return youngs_modulus(m) / (1.0 - m.poisson * m.poisson); }
+double e_star_pair(const Material& m) {
+  return youngs_modulus(m) / (2.0 * (1.0 - m.poisson * m.poisson));
+}
+double e_star_wall(const Material& m) {
+  return youngs_modulus(m) / (1.0 - m.poisson * m.poisson);
+}
 
 }  // namespace
 
@@ -114,7 +118,8 @@ TEST_CASE("Hertz normal impact of a disk on a rigid wall matches Chung & Ooi wit
 TEST_CASE("restitution falls monotonically as the damping ratio rises") {
   World probe(impact_config(1e-9), glass());
   const double m = disk_mass(probe, kR);
-  const double dt = hertz_impact(0.5 * m, 0.5 * kR, e_star_pair(probe.material()), 1.0).duration / 2000.0;
+  const double dt =
+      hertz_impact(0.5 * m, 0.5 * kR, e_star_pair(probe.material()), 1.0).duration / 2000.0;
   double previous_pair = 1.01, previous_wall = 1.01;
   for (double beta : {0.0, 0.05, 0.1, 0.2, 0.4, 0.7, 1.0}) {
     CAPTURE(beta);

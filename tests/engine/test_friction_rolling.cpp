@@ -25,8 +25,8 @@ WorldConfig box_config() {
 
 // Overlap at which the Hertz force against a wall equals f.
 double wall_overlap_for(const World& w, double f) {
-  const double e_star = youngs_modulus(w.material()) /
-                        (1.0 - w.material().poisson * w.material().poisson);
+  const double e_star =
+      youngs_modulus(w.material()) / (1.0 - w.material().poisson * w.material().poisson);
   return std::pow(f / (4.0 / 3.0 * e_star * std::sqrt(kR)), 2.0 / 3.0);
 }
 }  // namespace
@@ -107,7 +107,8 @@ TEST_CASE("rolling law: the moment never exceeds mu_r R* Fn") {
   CHECK(at_limit > 100);  // the cap was exercised, not just never reached
 }
 
-TEST_CASE("rolling resistance in the engine: the moment on a spinning disk stays within mu_r r Fn") {
+TEST_CASE(
+    "rolling resistance in the engine: the moment on a spinning disk stays within mu_r r Fn") {
   // Frictionless wall: the only torque the wall exerts is the rolling moment.
   Material m = glass(0.0, 0.5);
   m.rolling_friction = 0.1;
@@ -143,7 +144,7 @@ TEST_CASE("rolling resistance: a rolling disk decelerates at mu_r g / 1.5, a fre
     w.add_particle({0.0, kR - wall_overlap_for(w, disk_mass(w, kR) * g)}, kR);
     auto& p = w.particles();
     p.vx[0] = v0;
-    p.omega[0] = -v0 / kR;  // rolling without slip to the right
+    p.omega[0] = -v0 / kR;                         // rolling without slip to the right
     std::vector<std::pair<double, double>> trace;  // (time, vx)
     while (w.time() < t_end) {
       w.step();
@@ -164,7 +165,8 @@ TEST_CASE("rolling resistance: a rolling disk decelerates at mu_r g / 1.5, a fre
   CHECK(free_roll.back().second > 0.99 * v0);
 }
 
-TEST_CASE("rolling resistance: a torque below the limit does not roll the disk away; above it does") {
+TEST_CASE(
+    "rolling resistance: a torque below the limit does not roll the disk away; above it does") {
   auto drift = [](double torque_over_limit) {
     Material m = glass(0.9, 0.5);
     m.rolling_friction = 0.1;
@@ -176,7 +178,8 @@ TEST_CASE("rolling resistance: a torque below the limit does not roll the disk a
     p.enable_applied_loads();
     p.applied_fy[0] = -f0;
     p.applied_torque[0] = torque_over_limit * m.rolling_friction * kR * f0;
-    while (w.time() < 0.02) w.step();
+    while (w.time() < 0.02)
+      w.step();
     return std::abs(p.x[0]);
   };
   CHECK(drift(0.5) < 1e-3 * kR);

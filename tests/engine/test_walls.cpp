@@ -69,7 +69,8 @@ TEST_CASE("a disk pressed onto a tooth tip gets one contact, like a lone segment
   CHECK(rel_err(-end.force.x, -tip.force.y) < 1e-12);
   // Pressed at an angle within the tip's region, the force still points from the tip.
   const double a = 0.3;  // the tip region spans +-45 degrees about the vertical here
-  const Probe oblique = press(teeth, {h + (kR - delta) * std::sin(a), h + (kR - delta) * std::cos(a)});
+  const Probe oblique =
+      press(teeth, {h + (kR - delta) * std::sin(a), h + (kR - delta) * std::cos(a)});
   CHECK(oblique.contacts == 1);
   CHECK(rel_err(std::hypot(oblique.force.x, oblique.force.y), hertz_wall(m, delta)) < 1e-9);
 }
