@@ -51,10 +51,12 @@ std::int64_t grow_to_stress(World& world, const GrowthSpec& spec,
       world.set_local_damping(alpha);
       return steps;
     }
-    if (steps >= spec.max_steps)
+    if (steps >= spec.max_steps) {
+      world.set_local_damping(alpha);
       throw StageLimitExceeded("radius growth reached " + std::to_string(stress) + " Pa of " +
                                std::to_string(spec.target_stress) + " Pa in " +
                                std::to_string(steps) + " steps");
+    }
     // Slow down near the target so the packing is not overshot into large overlaps.
     const double gap = 1.0 - std::max(0.0, stress) / spec.target_stress;
     const double growth = spec.max_growth_per_event * std::clamp(gap, 0.02, 1.0);
