@@ -41,6 +41,15 @@ inline WallBody segment_wall(Vec2 a, Vec2 b, const char* name = "wall") {
   return body;
 }
 
+// A world in a 10 cm square domain around the origin; fixed_dt > 0 fixes the step (s).
+inline WorldConfig small_world(double fixed_dt = 0.0) {
+  WorldConfig c;
+  c.domain_lo = {-0.05, -0.05};
+  c.domain_hi = {0.05, 0.05};
+  c.time_step.fixed = fixed_dt;
+  return c;
+}
+
 inline double rel_err(double got, double want) {
   return std::abs(got - want) / std::abs(want);
 }

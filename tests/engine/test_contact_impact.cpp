@@ -17,11 +17,7 @@ namespace {
 constexpr double kR = 0.5e-3;  // radius (m)
 
 WorldConfig impact_config(double dt) {
-  WorldConfig c;
-  c.domain_lo = {-0.05, -0.05};
-  c.domain_hi = {0.05, 0.05};
-  c.time_step.fixed = dt;
-  return c;
+  return small_world(dt);
 }
 
 struct ImpactResult {

@@ -17,10 +17,7 @@ namespace {
 constexpr double kR = 0.5e-3;
 
 WorldConfig box_config() {
-  WorldConfig c;
-  c.domain_lo = {-0.05, -0.05};
-  c.domain_hi = {0.05, 0.05};
-  return c;
+  return small_world();
 }
 
 // Overlap at which the Hertz force against a wall equals f.

@@ -13,12 +13,9 @@ using namespace shearbox::test;
 namespace {
 constexpr double kR = 0.5e-3;
 
+// One short fixed step: forces at the placed overlap.
 WorldConfig config() {
-  WorldConfig c;
-  c.domain_lo = {-0.05, -0.05};
-  c.domain_hi = {0.05, 0.05};
-  c.time_step.fixed = 1e-8;  // one short step: forces at the placed overlap
-  return c;
+  return small_world(1e-8);
 }
 
 // Hertz force of a disk on a rigid wall at overlap delta (physics.md §2.2: R* = r, E*_wall).
