@@ -4,9 +4,7 @@
 
 namespace shearbox {
 
-double youngs_modulus(const Material& m) {
-  return 2.0 * m.shear_modulus * (1.0 + m.poisson);
-}
+double youngs_modulus(const Material& m) { return 2.0 * m.shear_modulus * (1.0 + m.poisson); }
 
 namespace {
 ContactCoefficients make(double e_star, double g_star, const Material& m, double friction) {

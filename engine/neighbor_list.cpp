@@ -20,8 +20,7 @@ void carry_history(const ContactList& old, ContactList& fresh, std::size_t owner
     std::uint32_t a = old.start[i];
     const std::uint32_t a_end = old.start[i + 1];
     for (std::uint32_t b = fresh.start[i]; b < fresh.start[i + 1] && a < a_end; ++b) {
-      while (a < a_end && old.other[a] < fresh.other[b])
-        ++a;
+      while (a < a_end && old.other[a] < fresh.other[b]) ++a;
       if (a < a_end && old.other[a] == fresh.other[b]) {
         fresh.ft[b] = old.ft[a];
         if (rolling) fresh.mr[b] = old.mr[a];
@@ -63,8 +62,7 @@ void NeighborSearch::bin(const Particles& p, double cell, Vec2 lo, Vec2 hi) {
     particle_cell_[i] = c;
     ++cell_start_[c + 1];
   }
-  for (std::size_t c = 0; c < ncells; ++c)
-    cell_start_[c + 1] += cell_start_[c];
+  for (std::size_t c = 0; c < ncells; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_items_.resize(p.size());
   std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t i = 0; i < p.size(); ++i)
@@ -147,8 +145,7 @@ void NeighborSearch::build(const Particles& p, const WallSet& walls, double skin
     ++wfresh.start[i + 1];
     wfresh.other.push_back(f);
   }
-  for (std::size_t i = 0; i < n; ++i)
-    wfresh.start[i + 1] += wfresh.start[i];
+  for (std::size_t i = 0; i < n; ++i) wfresh.start[i + 1] += wfresh.start[i];
   finish(wfresh, rolling, true);
   carry_history(wall_pairs, wfresh, n);
   std::swap(wall_pairs, wfresh);

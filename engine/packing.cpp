@@ -22,8 +22,7 @@ double place_disks(World& world, const PlacementSpec& spec) {
   const double cw = w / static_cast<double>(cols), ch = h / static_cast<double>(rows);
   Random rng(spec.seed);
   std::vector<double> radii(spec.count);
-  for (double& r : radii)
-    r = rng.uniform(spec.r_min, spec.r_max);
+  for (double& r : radii) r = rng.uniform(spec.r_min, spec.r_max);
   // Each disk fits its own cell with a margin for jitter: scale = cell half-size / r_max.
   const double scale = std::min(1.0, 0.45 * std::min(cw, ch) / spec.r_max);
   for (std::size_t k = 0; k < spec.count; ++k) {

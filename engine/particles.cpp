@@ -20,8 +20,7 @@ std::size_t Particles::add(Vec2 position, double r, double density, double thick
   const std::size_t i = size();
   x.push_back(position.x);
   y.push_back(position.y);
-  for (auto* v : {&vx, &vy, &theta, &omega, &fx, &fy, &torque})
-    v->push_back(0.0);
+  for (auto* v : {&vx, &vy, &theta, &omega, &fx, &fy, &torque}) v->push_back(0.0);
   radius.push_back(0.0);
   mass.push_back(0.0);
   inv_mass.push_back(0.0);

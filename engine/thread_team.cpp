@@ -14,22 +14,19 @@ void wait_while_equal(const std::atomic<T>& a, T value) {
     __builtin_ia32_pause();
 #endif
   }
-  while (a.load(std::memory_order_acquire) == value)
-    a.wait(value, std::memory_order_acquire);
+  while (a.load(std::memory_order_acquire) == value) a.wait(value, std::memory_order_acquire);
 }
 }  // namespace
 
 ThreadTeam::ThreadTeam(int threads) : size_(std::max(1, threads)) {
-  for (int t = 1; t < size_; ++t)
-    workers_.emplace_back([this, t] { worker(t); });
+  for (int t = 1; t < size_; ++t) workers_.emplace_back([this, t] { worker(t); });
 }
 
 ThreadTeam::~ThreadTeam() {
   stop_.store(true, std::memory_order_release);
   generation_.fetch_add(1, std::memory_order_acq_rel);
   generation_.notify_all();
-  for (auto& w : workers_)
-    w.join();
+  for (auto& w : workers_) w.join();
 }
 
 void ThreadTeam::run(const std::function<void(int)>& fn) {

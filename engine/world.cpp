@@ -216,8 +216,7 @@ void World::forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   s.k_max = s.overlap_max = 0.0;
   s.pair_contacts = s.wall_contacts = 0;
-  for (auto& b : s.body)
-    b = {};
+  for (auto& b : s.body) b = {};
   if (t == 0) {
     std::fill(particles_.fx.begin(), particles_.fx.end(), 0.0);
     std::fill(particles_.fy.begin(), particles_.fy.end(), 0.0);

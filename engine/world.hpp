@@ -95,8 +95,7 @@ class World {
 
   void step();
   void run(std::int64_t steps) {
-    for (std::int64_t s = 0; s < steps; ++s)
-      step();
+    for (std::int64_t s = 0; s < steps; ++s) step();
   }
 
   double dt() const { return dt_; }

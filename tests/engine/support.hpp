@@ -50,9 +50,7 @@ inline WorldConfig small_world(double fixed_dt = 0.0) {
   return c;
 }
 
-inline double rel_err(double got, double want) {
-  return std::abs(got - want) / std::abs(want);
-}
+inline double rel_err(double got, double want) { return std::abs(got - want) / std::abs(want); }
 
 }  // namespace shearbox::test
 

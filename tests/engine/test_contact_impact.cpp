@@ -16,9 +16,7 @@ namespace {
 
 constexpr double kR = 0.5e-3;  // radius (m)
 
-WorldConfig impact_config(double dt) {
-  return small_world(dt);
-}
+WorldConfig impact_config(double dt) { return small_world(dt); }
 
 struct ImpactResult {
   double max_overlap = 0.0, max_force = 0.0, duration = 0.0, restitution = 0.0;
@@ -81,9 +79,7 @@ ImpactResult wall_impact(double vn, double vt, double friction, double damping, 
 double e_star_pair(const Material& m) {
   return youngs_modulus(m) / (2.0 * (1.0 - m.poisson * m.poisson));
 }
-double e_star_wall(const Material& m) {
-  return youngs_modulus(m) / (1.0 - m.poisson * m.poisson);
-}
+double e_star_wall(const Material& m) { return youngs_modulus(m) / (1.0 - m.poisson * m.poisson); }
 
 }  // namespace
 

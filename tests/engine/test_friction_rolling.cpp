@@ -16,9 +16,7 @@ using namespace shearbox::test;
 namespace {
 constexpr double kR = 0.5e-3;
 
-WorldConfig box_config() {
-  return small_world();
-}
+WorldConfig box_config() { return small_world(); }
 
 // Overlap at which the Hertz force against a wall equals f.
 double wall_overlap_for(const World& w, double f) {
@@ -175,8 +173,7 @@ TEST_CASE(
     p.enable_applied_loads();
     p.applied_fy[0] = -f0;
     p.applied_torque[0] = torque_over_limit * m.rolling_friction * kR * f0;
-    while (w.time() < 0.02)
-      w.step();
+    while (w.time() < 0.02) w.step();
     return std::abs(p.x[0]);
   };
   CHECK(drift(0.5) < 1e-3 * kR);

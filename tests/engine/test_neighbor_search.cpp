@@ -49,8 +49,7 @@ void run_case(double ratio, std::uint64_t seed) {
   box.name = "box";
   Polyline line;
   line.points.push_back({0.0, 0.02});
-  for (int k = 0; k <= 20; ++k)
-    line.points.push_back({k * 1e-3, (k % 2) ? 0.5e-3 : 0.0});
+  for (int k = 0; k <= 20; ++k) line.points.push_back({k * 1e-3, (k % 2) ? 0.5e-3 : 0.0});
   line.points.push_back({0.02, 0.02});
   line.closed = true;  // the roof joins the last point to the first
   box.polylines.push_back(line);
@@ -93,8 +92,7 @@ void run_case(double ratio, std::uint64_t seed) {
   }
   // The stirred gas must have moved far and rebuilt the lists many times for this to mean much.
   double travel = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    travel += std::hypot(p.x[i] - x0[i], p.y[i] - y0[i]);
+  for (std::size_t i = 0; i < p.size(); ++i) travel += std::hypot(p.x[i] - x0[i], p.y[i] - y0[i]);
   travel /= static_cast<double>(p.size());
   CHECK(travel > 2.0 * (r_min + r_max));  // a mean travel of over two mean diameters
   CHECK(w.neighbor_builds() > 20);

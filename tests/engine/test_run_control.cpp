@@ -45,8 +45,7 @@ TEST_CASE("a stage runs to its end condition, reporting progress and records") {
   CHECK(w->step_count() == 1000);
   CHECK(records == 4);
   REQUIRE(fractions.size() >= 10);
-  for (std::size_t k = 1; k < fractions.size(); ++k)
-    CHECK(fractions[k] >= fractions[k - 1]);
+  for (std::size_t k = 1; k < fractions.size(); ++k) CHECK(fractions[k] >= fractions[k - 1]);
   CHECK(fractions.back() == 1.0);
 }
 

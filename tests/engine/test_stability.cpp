@@ -81,8 +81,7 @@ TEST_CASE("a step forced far above the stable bound stops with numerical_instabi
     World f(fixed, shear_material());
     for (std::size_t i = 0; i < w.particles().size(); ++i)
       f.add_particle({w.particles().x[i], w.particles().y[i]}, w.particles().radius[i]);
-    for (const WallBody& b : w.walls().bodies())
-      f.walls().add(b);
+    for (const WallBody& b : w.walls().bodies()) f.walls().add(b);
     bool threw = false;
     try {
       f.run(100000);
