@@ -14,9 +14,7 @@ namespace {
 constexpr double kR = 0.5e-3;
 
 // One short fixed step: forces at the placed overlap.
-WorldConfig config() {
-  return small_world(1e-8);
-}
+WorldConfig config() { return small_world(1e-8); }
 
 // Hertz force of a disk on a rigid wall at overlap delta (physics.md §2.2: R* = r, E*_wall).
 double hertz_wall(const Material& m, double delta) {
@@ -103,24 +101,33 @@ TEST_CASE("a closed polyline handles the vertex where it closes like any other")
 }
 
 TEST_CASE("moving and rotating wall bodies: velocity at the contact point and loads") {
-  // A platen rotating about its centre drags a held disk at its end: the contact sees the
-  // wall's rotational velocity there and the load includes its moment.
-  World w(config(), glass(0.5, 0.0));
-  WallBody platen = segment_wall({-0.01, 0.0}, {0.01, 0.0}, "platen");
-  platen.omega = 0.01;  // rad/s: the point at x = 0.008 moves up at 8e-5 m/s
-  w.walls().add(platen);
-  const double delta = 2e-6;
-  w.add_particle({0.008, kR - delta}, kR);
-  w.particles().fix(0);
-  w.step();
-  const WallBody& b = w.walls().bodies()[0];
-  // The wall approaches the disk: its normal dashpot is off (damping 0) so Fn is elastic; the
-  // tangential spring saw the wall move tangentially by ~0 (rotation is normal to the wall here).
-  CHECK(b.contacts == 1);
-  CHECK(b.force.y < 0.0);
-  CHECK(rel_err(b.moment, 0.008 * b.force.y) < 1e-6);  // arm 0.008 m (moment = x * Fy)
-  CHECK(b.stiffness_sum > 0.0);
-  CHECK(w.walls().bodies()[0].angle == doctest::Approx(0.01 * 1e-8));
+  // A platen spinning about its centre presses on two held disks, one on each side of the
+  // centre: at x = +8 mm the wall surface moves up into its disk at omega x, at x = -8 mm it
+  // moves away. The normal dashpot sees exactly that velocity: Fn = Fn_el -+ c_n omega |x|.
+  const double beta = 0.5, omega = 0.01, arm = 0.008, delta = 2e-6;
+  for (double side : {+1.0, -1.0}) {
+    CAPTURE(side);
+    World w(config(), glass(0.5, beta));
+    WallBody platen = segment_wall({-0.01, 0.0}, {0.01, 0.0}, "platen");
+    platen.omega = omega;
+    w.walls().add(platen);
+    w.add_particle({side * arm, kR - delta}, kR);
+    w.particles().fix(0);
+    w.step();
+    const WallBody& b = w.walls().bodies()[0];
+    const Material& m = w.material();
+    const double e_star = youngs_modulus(m) / (1.0 - m.poisson * m.poisson);
+    const double kn = 2.0 * e_star * std::sqrt(kR * delta);
+    const double c_n = 2.0 * beta * std::sqrt(disk_mass(w, kR) * kn);
+    const double vn = -side * omega * arm;  // relative normal velocity, > 0 separating
+    const double fn = hertz_wall(m, delta) - c_n * vn;
+    CHECK(b.contacts == 1);
+    CHECK(rel_err(-b.force.y, fn) < 1e-9);
+    CHECK(rel_err(b.stiffness_sum, kn) < 1e-12);
+    // Moment about the centre: the contact point sits at (x, ~0), so M = x Fy - y Fx.
+    CHECK(rel_err(b.moment, side * arm * b.force.y) < 1e-3);
+    CHECK(b.angle == doctest::Approx(omega * 1e-8));
+  }
 }
 
 TEST_CASE("a disk sliding over a tooth tip keeps its tangential spring") {
