@@ -29,8 +29,10 @@ World::World(const WorldConfig& config, const Material& material)
   if (!(config.thickness > 0.0)) throw InvalidSetup("thickness must be > 0");
   if (!(config.domain_hi.x > config.domain_lo.x && config.domain_hi.y > config.domain_lo.y))
     throw InvalidSetup("domain_hi must exceed domain_lo in x and y");
-  if (!(config.time_step.safety > 0.0 && config.time_step.safety <= 1.0))
-    throw InvalidSetup("time_step.safety must lie in (0, 1]");
+  // Up to 2 so that studies can step past the bound on purpose (bench/timestep_heating
+  // reproduces physics.md's step this way); requests are held to a stricter range by api/.
+  if (!(config.time_step.safety > 0.0 && config.time_step.safety <= 2.0))
+    throw InvalidSetup("time_step.safety must lie in (0, 2]");
   if (config.threads < 1 || config.threads > 64) throw InvalidSetup("threads must lie in [1, 64]");
   set_material(material);
   team_ = std::make_unique<ThreadTeam>(config.threads);
