@@ -24,6 +24,7 @@ struct ContactForce {
   double ft;  // tangential force on the first body along t (the second body gets -ft)
   double kn;  // current normal tangent stiffness, for the time step and the platen servo
   double kt;  // current tangential stiffness, for the rolling spring
+  double cn;  // current normal dashpot coefficient (unit: N s/m), for servo gains
 };
 
 // Caps spring + dashpot at `limit` (Coulomb for forces, mu_r R* Fn for rolling moments). On
@@ -51,11 +52,12 @@ inline ContactForce hertz_mindlin(const ContactCoefficients& c, const ContactKin
   const double fn_el = (2.0 / 3.0) * kn * k.delta;  // (4/3) E* sqrt(R*) delta^(3/2)
   const double damp = std::sqrt(k.m_star * a);      // sqrt(m* sqrt(R* delta))
   // Normal: vn > 0 when separating, so the dashpot adds to the repulsion on approach. No tension.
-  const double fn = std::max(0.0, fn_el - c.cn_coef * damp * k.vn);
+  const double cn = c.cn_coef * damp;
+  const double fn = std::max(0.0, fn_el - cn * k.vn);
   // Tangential: incremental spring (a scalar along t rotates with the contact frame in 2D).
   ft_spring += kt * k.vt * dt;
   const double ft = cap_spring_dashpot(ft_spring, c.ct_coef * damp * k.vt, c.friction * fn);
-  return {fn, ft, kn, kt};
+  return {fn, ft, kn, kt, cn};
 }
 
 // Rolling resistance, elastic–plastic spring–dashpot (Ai et al. 2011 model C), physics.md §2.4.

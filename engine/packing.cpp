@@ -36,13 +36,18 @@ double place_disks(World& world, const PlacementSpec& spec) {
 }
 
 std::int64_t grow_to_stress(World& world, const GrowthSpec& spec,
-                            const std::function<double(const World&)>& measure) {
+                            const std::function<double(const World&)>& measure,
+                            const std::function<bool()>& cancelled) {
   Particles& p = world.particles();
   const double density = world.material().density, thickness = world.config().thickness;
   std::int64_t steps = 0;
   const double alpha = world.config().local_damping;
   world.set_local_damping(spec.local_damping);
   for (;;) {
+    if (cancelled && cancelled()) {
+      world.set_local_damping(alpha);
+      return -1;
+    }
     world.run(spec.steps_per_event);
     steps += spec.steps_per_event;
     const double stress = measure(world);

@@ -33,8 +33,10 @@ struct GrowthSpec {
 };
 
 // Grows all radii by a common factor in small events until measure(world) >= target_stress.
-// The growth slows as the stress approaches the target. Returns the steps taken.
+// The growth slows as the stress approaches the target. Returns the steps taken, or -1 when
+// `cancelled` (checked between events, every steps_per_event steps) returned true.
 std::int64_t grow_to_stress(World& world, const GrowthSpec& spec,
-                            const std::function<double(const World&)>& measure);
+                            const std::function<double(const World&)>& measure,
+                            const std::function<bool()>& cancelled = {});
 
 }  // namespace shearbox

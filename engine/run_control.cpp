@@ -24,7 +24,7 @@ RunOutcome run_stage(World& world, const Stage& stage, const RunControl& control
                                std::to_string(stage.max_steps) + " steps");
     if (stage.before_step) stage.before_step(world);
     world.step();
-    if (stage.record_due && control.on_record && stage.record_due(world)) control.on_record(world);
+    if (stage.record_due && stage.record_due(world) && control.on_record) control.on_record(world);
     if ((n + 1) % report == 0) progress(stage.fraction ? stage.fraction(world) : 0.0);
   }
   progress(1.0);

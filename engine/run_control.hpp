@@ -32,7 +32,8 @@ enum class RunOutcome { completed, cancelled };
 
 // One stage of a run: steps `world` until `done(world)` is true, calling `before_step(world)`
 // first on every step (servo control, prescribed motions), `fraction(world)` for progress, and
-// `record_due(world)` after each step to decide whether to call on_record. Any of the three
+// `record_due(world)` after each step (the stage may record there itself); when it returns true
+// the caller's on_record is called too. Any of the three
 // callables but `done` may be empty. Returns `cancelled` as soon as the flag is seen (within
 // cancel_check_every steps); a numerical instability propagates as NumericalInstability.
 struct Stage {

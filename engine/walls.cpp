@@ -118,6 +118,7 @@ void WallSet::clear_loads() {
     body.force = {};
     body.moment = 0.0;
     body.stiffness_sum = 0.0;
+    body.damping_sum = 0.0;
     body.contacts = 0;
   }
 }

@@ -36,6 +36,7 @@ struct WallBody {
   Vec2 force;                  // (unit: N)
   double moment = 0.0;         // about `position` (unit: N m)
   double stiffness_sum = 0.0;  // sum of kn over its contacts (unit: N/m), for servo gains
+  double damping_sum = 0.0;    // sum of the normal dashpot coefficients (unit: N s/m), same
   std::int32_t contacts = 0;
 };
 

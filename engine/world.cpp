@@ -14,12 +14,12 @@ namespace shearbox {
 struct alignas(64) World::ThreadScratch {
   std::vector<double> fx, fy, torque;  // force buffer of threads t > 0
   struct BodyLoad {
-    double fx = 0.0, fy = 0.0, moment = 0.0, stiffness = 0.0;
+    double fx = 0.0, fy = 0.0, moment = 0.0, stiffness = 0.0, damping = 0.0;
     std::int32_t contacts = 0;
   };
   std::vector<BodyLoad> body;
   std::vector<FeatureContact> geometry;  // wall entries of one particle row
-  double k_max = 0.0, overlap_max = 0.0;
+  double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
   std::int64_t pair_contacts = 0, wall_contacts = 0;
   double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
 };
@@ -171,6 +171,7 @@ void World::step() {
     s.max_overlap_ratio = std::max(s.max_overlap_ratio, ts.overlap_max);
     s.pair_contacts += ts.pair_contacts;
     s.wall_contacts += ts.wall_contacts;
+    s.normal_force_sum += ts.fn_sum;
     s.kinetic_energy += ts.kinetic;
     s.max_speed = std::max(s.max_speed, ts.speed2_max);
     max_drift2_ = std::max(max_drift2_, ts.drift2_max);
@@ -204,6 +205,7 @@ void World::step() {
       bodies[b].force.y += ts.body[b].fy;
       bodies[b].moment += ts.body[b].moment;
       bodies[b].stiffness_sum += ts.body[b].stiffness;
+      bodies[b].damping_sum += ts.body[b].damping;
       bodies[b].contacts += ts.body[b].contacts;
     }
   }
@@ -216,7 +218,7 @@ void World::step() {
 
 void World::forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
-  s.k_max = s.overlap_max = 0.0;
+  s.k_max = s.overlap_max = s.fn_sum = 0.0;
   s.pair_contacts = s.wall_contacts = 0;
   for (auto& b : s.body) b = {};
   if (t == 0) {
@@ -253,7 +255,7 @@ void World::pair_forces(int t) {
   double* const mr = pairs_.mr.data();
   const ContactCoefficients c = pair_coef_;
   const double dt = dt_;
-  double k_max = 0.0, overlap_max = 0.0;
+  double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
   std::int64_t contacts = 0;
 
   const std::uint32_t end = row_begin_[static_cast<std::size_t>(t) + 1];
@@ -300,6 +302,7 @@ void World::pair_forces(int t) {
       }
       k_max = std::max(k_max, std::max(f.kn, f.kt));
       overlap_max = std::max(overlap_max, delta / std::min(ri, rj));
+      fn_sum += f.fn;
       ++contacts;
     }
     fx[i] += fxi;
@@ -309,6 +312,7 @@ void World::pair_forces(int t) {
   s.k_max = std::max(s.k_max, k_max);
   s.overlap_max = std::max(s.overlap_max, overlap_max);
   s.pair_contacts += contacts;
+  s.fn_sum += fn_sum;
 }
 
 template <bool Rolling>
@@ -394,9 +398,11 @@ void World::wall_forces(int t) {
       load.fy -= fyk;
       load.moment += -(rx * fyk - ry * fxk) - mroll;
       load.stiffness += f.kn;
+      load.damping += f.cn;
       ++load.contacts;
       s.k_max = std::max(s.k_max, std::max(f.kn, f.kt));
       s.overlap_max = std::max(s.overlap_max, delta / ri);
+      s.fn_sum += f.fn;
       ++s.wall_contacts;
     }
   }

@@ -65,6 +65,7 @@ struct StepStats {
   double max_overlap_ratio = 0.0;  // largest overlap / smaller radius
   std::int64_t pair_contacts = 0;
   std::int64_t wall_contacts = 0;
+  double normal_force_sum = 0.0;   // sum of Fn over all contacts (unit: N)
   double kinetic_energy = 0.0;  // translational + rotational (unit: J)
   double max_speed = 0.0;       // (unit: m/s)
 };

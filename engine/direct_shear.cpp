@@ -1,0 +1,300 @@
+#include "direct_shear.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "errors.hpp"
+#include "packing.hpp"
+
+namespace shearbox {
+
+namespace {
+
+constexpr std::size_t kUpper = 0, kLower = 1, kPlaten = 2;
+
+struct Sizes {
+  double d_min, d_max;
+};
+Sizes sizes(const DirectShearSetup& s) {
+  const double d_min = 2.0 * s.d50 / (1.0 + s.dmax_over_dmin);
+  return {d_min, d_min * s.dmax_over_dmin};
+}
+
+// Appends a sawtooth from x0 to x1 (exclusive of its first point, which the line already has):
+// teeth of the given pitch with tips `tip` above (tip > 0) or below (tip < 0) the base y.
+void append_sawtooth(Polyline& line, double x0, double x1, double y, double pitch, double tip) {
+  const int teeth = std::max(1, static_cast<int>(std::lround((x1 - x0) / pitch)));
+  for (int k = 1; k <= 2 * teeth; ++k)
+    line.points.push_back({x0 + (x1 - x0) * k / (2.0 * teeth), y + ((k % 2) ? tip : 0.0)});
+}
+
+double flange_length(const DirectShearSetup& s) { return s.max_displacement + 2.0 * sizes(s).d_max; }
+
+void build_box(World& w, const DirectShearSetup& s) {
+  const double L = s.box_length, half = 0.5 * s.box_height, h = s.tooth_height;
+  const double top = half + 0.5 * s.box_height;  // room for the platen to rise
+  const double flange = flange_length(s);
+  WallBody upper;
+  upper.name = "upper_box";
+  upper.polylines.push_back({{{0.0, top}, {0.0, 0.0}}, false});
+  upper.polylines.push_back({{{L + flange, 0.0}, {L, 0.0}, {L, top}}, false});
+  WallBody lower;
+  lower.name = "lower_box";
+  Polyline low{{{-flange, 0.0}, {0.0, 0.0}, {0.0, -half}}, false};
+  append_sawtooth(low, 0.0, L, -half, s.tooth_pitch, +h);
+  low.points.push_back({L, 0.0});
+  lower.polylines.push_back(low);
+  WallBody platen;
+  platen.name = "top_platen";
+  platen.position = {0.5 * L, half};
+  Polyline teeth{{{-0.5 * L, 0.0}}, false};
+  append_sawtooth(teeth, -0.5 * L, 0.5 * L, 0.0, s.tooth_pitch, -h);
+  platen.polylines.push_back(teeth);
+  w.walls().add(upper);
+  w.walls().add(lower);
+  w.walls().add(platen);
+}
+
+WorldConfig world_config(const DirectShearSetup& s) {
+  WorldConfig c;
+  const double flange = flange_length(s), margin = 2.0 * sizes(s).d_max;
+  c.thickness = s.thickness;
+  c.domain_lo = {-flange - margin, -0.5 * s.box_height - margin};
+  c.domain_hi = {s.box_length + flange + margin, s.box_height + margin};
+  c.time_step.safety = s.time_step_safety;
+  c.threads = s.threads;
+  return c;
+}
+
+// Servo of the top platen (physics.md §3.2): v = g (sigma - target) and a spin servo to zero net
+// moment, w = g_r M, with k_rot ~ L^2 / 12 times the platen's contact response for contacts
+// spread along it. physics.md's gain g = alpha A / (sum kn dt) counts only the springs; but a
+// platen moving at v also loads its contacts through their dashpots by sum c_n v, which at damping
+// ratio 1 is ~50x the springs' sum kn v dt, and with that gain the servo flips sign every step
+// (measured: the stress locked 2 % off target, the platen dithering at its speed cap). So the gain
+// counts both, g = alpha A / (sum kn dt + sum c_n). That proportional gain alone lags a dilating
+// specimen (measured: 115 kPa for a 100 kPa target after 2 mm of shear), so an integral term
+// supplies the steady velocity: v = g (e + sum e / n_i). Measured on a 22 x 14 mm box, records
+// after 0.2 mm within 2 % of the target: n_i = 1000 steps 42 of 57, 300 steps 51-54 of 57, 100
+// steps 54-57 of 57 (three seeds); alpha >= 2 diverges. [choice] alpha 0.5, n_i = 100 steps.
+// Speeds are capped at 1e-4 d50 of travel per step; the integral is held within the cap.
+class PlatenServo {
+ public:
+  explicit PlatenServo(const DirectShearSetup& s) : s_(s), area_(s.box_length * s.thickness) {}
+  double stress(const World& w) const { return w.walls().bodies()[kPlaten].force.y / area_; }
+  void operator()(World& w) {
+    WallBody& p = w.walls().bodies()[kPlaten];
+    const double dt = w.dt(), v_max = 1e-4 * s_.d50 / dt, L = s_.box_length;
+    if (p.contacts == 0 || p.stiffness_sum <= 0.0) {
+      p.velocity = {0.0, -v_max};  // find the specimen
+      p.omega = 0.0;
+      v_integral_ = w_integral_ = 0.0;
+      return;
+    }
+    const double integral_steps = s_.servo_integral_steps;
+    const double response = p.stiffness_sum * dt + p.damping_sum;  // N per (m/s) over one step
+    const double g = s_.servo_gain * area_ / response;
+    const double e = stress(w) - s_.normal_stress;
+    v_integral_ = std::clamp(v_integral_ + g * e / integral_steps, -v_max, v_max);
+    p.velocity = {0.0, std::clamp(g * e + v_integral_, -v_max, v_max)};
+    const double w_max = v_max / (0.5 * L);
+    const double g_r = s_.servo_gain / (response * L * L / 12.0);
+    w_integral_ = std::clamp(w_integral_ + g_r * p.moment / integral_steps, -w_max, w_max);
+    p.omega = std::clamp(g_r * p.moment + w_integral_, -w_max, w_max);
+  }
+
+ private:
+  const DirectShearSetup& s_;
+  double area_;
+  double v_integral_ = 0.0, w_integral_ = 0.0;
+};
+
+// Mean unbalanced force over mean contact force (physics.md §3 step 2).
+double unbalanced_ratio(const World& w) {
+  const Particles& p = w.particles();
+  double sum = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) sum += std::hypot(p.fx[i], p.fy[i]);
+  const double contacts = static_cast<double>(w.contact_count());
+  if (contacts == 0.0) return 1.0;
+  return (sum / static_cast<double>(p.size())) / (w.last_step().normal_force_sum / contacts);
+}
+
+double coordination(const World& w) {
+  const StepStats& s = w.last_step();
+  return static_cast<double>(2 * s.pair_contacts + s.wall_contacts) /
+         static_cast<double>(w.particles().size());
+}
+
+SpecimenState measure_specimen(const World& w, const DirectShearSetup& s) {
+  SpecimenState st;
+  const Particles& p = w.particles();
+  st.particle_count = p.size();
+  double solids = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) solids += std::numbers::pi * p.radius[i] * p.radius[i];
+  // Each sawtooth occupies half of its tooth band: measure between the mean lines.
+  const double top = w.walls().bodies()[kPlaten].position.y - 0.5 * s.tooth_height;
+  const double bottom = -0.5 * s.box_height + 0.5 * s.tooth_height;
+  st.height = top - bottom;
+  const double area = st.height * s.box_length;
+  st.porosity = 1.0 - solids / area;
+  st.void_ratio = st.porosity / (1.0 - st.porosity);
+  st.coordination_number = coordination(w);
+  st.unbalanced_ratio = unbalanced_ratio(w);
+  return st;
+}
+
+}  // namespace
+
+std::size_t direct_shear_particle_count(const DirectShearSetup& s) {
+  const Sizes d = sizes(s);
+  const double mean_area =
+      std::numbers::pi / 4.0 * (d.d_min * d.d_min + d.d_min * d.d_max + d.d_max * d.d_max) / 3.0;
+  return static_cast<std::size_t>(
+      std::lround(s.target_area_fraction * s.box_length * s.box_height / mean_area));
+}
+
+std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
+                                                  const RunControl& control) {
+  if (!(s.shear_velocity > 0.0)) throw InvalidSetup("shear_velocity must be > 0");
+  const auto t_start = std::chrono::steady_clock::now();
+  Material consolidation = s.material;
+  consolidation.friction = s.consolidation_friction;
+  consolidation.wall_friction = s.consolidation_friction;
+  World w(world_config(s), consolidation);
+  build_box(w, s);
+  PlatenServo servo(s);
+
+  // 1. Generation: disks at reduced size between the tooth tips, grown against the fixed platen
+  //    to a quarter of the target stress.
+  auto report = [&](std::string_view stage, double fraction) {
+    if (control.on_progress) control.on_progress({stage, fraction, w.step_count(), w.time()});
+  };
+  report("generating", 0.0);
+  const Sizes d = sizes(s);
+  const double half = 0.5 * s.box_height, h = s.tooth_height;
+  place_disks(w, {{0.0, -half + h}, {s.box_length, half - h}, direct_shear_particle_count(s),
+                  0.5 * d.d_min, 0.5 * d.d_max, s.seed});
+  GrowthSpec growth;
+  growth.target_stress = 0.25 * s.normal_stress;
+  growth.steps_per_event = static_cast<std::int64_t>(20.0 * std::max(1.0, s.box_height / 0.01));
+  if (grow_to_stress(w, growth, [&](const World& world) { return servo.stress(world); },
+                     [&] { return control.cancelled(); }) < 0)
+    return std::nullopt;
+  report("generating", 1.0);
+
+  // 2. Consolidation under the servo, PFC local damping 0.7 for static equilibrium.
+  w.set_local_damping(0.7);
+  std::int64_t held = 0;
+  Stage consolidate;
+  consolidate.name = "consolidating";
+  consolidate.max_steps = s.max_consolidation_steps;
+  consolidate.before_step = [&](World& world) { servo(world); };
+  consolidate.done = [&](const World& world) {
+    const double err = std::abs(servo.stress(world) / s.normal_stress - 1.0);
+    // The unbalanced-force pass costs a sweep over the particles: look every 50 steps.
+    const bool balanced = world.step_count() % 50 != 0 ||
+                          unbalanced_ratio(world) <= s.equilibrium_unbalanced_ratio;
+    held = (err <= s.equilibrium_stress_tolerance && balanced) ? held + 1 : 0;
+    return held > s.equilibrium_hold_steps;
+  };
+  consolidate.fraction = [&](const World& world) {
+    return 0.9 * std::min(1.0, servo.stress(world) / s.normal_stress) +
+           0.1 * static_cast<double>(held) / static_cast<double>(s.equilibrium_hold_steps);
+  };
+  const std::int64_t before_consolidation = w.step_count();
+  if (run_stage(w, consolidate, control) == RunOutcome::cancelled) return std::nullopt;
+  w.set_local_damping(0.0);
+
+  DirectShearResult r;
+  r.specimen = measure_specimen(w, s);
+  r.specimen.normal_stress = servo.stress(w);
+  r.specimen.consolidation_steps = w.step_count() - before_consolidation;
+
+  // 3. Shearing: friction switch, reference configuration, marked columns, lower box moves.
+  w.set_material(s.material);
+  const Particles& p = w.particles();
+  r.x0 = p.x;
+  r.y0 = p.y;
+  r.theta0 = p.theta;
+  r.radius = p.radius;
+  r.column.assign(p.size(), -1);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double k = p.x[i] / s.box_length * 16.0 - 0.5;  // columns at (k + 0.5) L / 16
+    const double c = std::round(k);
+    if (c >= 0.0 && c < 16.0 && std::abs(k - c) * s.box_length / 16.0 < 0.5 * s.d50)
+      r.column[i] = static_cast<std::int8_t>(c);
+  }
+  auto& bodies = w.walls().bodies();
+  const double platen_y0 = bodies[kPlaten].position.y, platen_a0 = bodies[kPlaten].angle;
+  const double lower_x0 = bodies[kLower].position.x;
+  bodies[kLower].velocity = {s.shear_velocity, 0.0};
+  auto displacement = [&](const World& world) {
+    return world.walls().bodies()[kLower].position.x - lower_x0;
+  };
+  // Forces are averaged over each record interval, as a logger sampling a load cell would, so a
+  // record does not depend on which step it falls on; positions are taken at the record.
+  struct Sums {
+    double fx_upper = 0.0, fx_lower = 0.0, fy = 0.0, z = 0.0;
+    std::int64_t n = 0;
+  } sums;
+  auto accumulate = [&](const World& world) {
+    const auto& b = world.walls().bodies();
+    sums.fx_upper += b[kUpper].force.x + b[kPlaten].force.x;
+    sums.fx_lower -= b[kLower].force.x;
+    sums.fy += b[kPlaten].force.y;
+    sums.z += coordination(world);
+    ++sums.n;
+  };
+  auto record = [&](const World& world) {
+    const auto& b = world.walls().bodies();
+    const double n = static_cast<double>(std::max<std::int64_t>(1, sums.n));
+    r.records.push_back({displacement(world), sums.fx_upper / n, sums.fx_lower / n, sums.fy / n,
+                         b[kPlaten].position.y - platen_y0, b[kPlaten].angle - platen_a0,
+                         sums.z / n});
+    sums = {};
+  };
+  std::vector<double> snaps = s.snapshots;
+  std::sort(snaps.begin(), snaps.end());
+  std::size_t next_snap = 0;
+  double next_record = 0.0;
+  const std::int64_t before_shear = w.step_count();
+  const auto t_shear = std::chrono::steady_clock::now();
+  Stage shear;
+  shear.name = "shearing";
+  shear.before_step = [&](World& world) { servo(world); };
+  shear.done = [&](const World& world) { return displacement(world) >= s.max_displacement; };
+  shear.fraction = [&](const World& world) { return displacement(world) / s.max_displacement; };
+  shear.record_due = [&](const World& world) {
+    const double u = displacement(world);
+    accumulate(world);
+    r.max_overlap_ratio = std::max(r.max_overlap_ratio, world.last_step().max_overlap_ratio);
+    while (next_snap < snaps.size() && u >= snaps[next_snap]) {
+      r.snapshots.push_back({u, world.particles().x, world.particles().y, world.particles().theta});
+      ++next_snap;
+    }
+    if (u + 1e-12 < next_record) return false;
+    record(world);
+    next_record += s.record_interval;
+    return true;
+  };
+  // Shearing at a given speed takes a known number of steps; the step may shrink as contacts
+  // stiffen, so allow three times that.
+  shear.max_steps =
+      static_cast<std::int64_t>(3.0 * s.max_displacement / (s.shear_velocity * w.dt())) + 100000;
+  if (run_stage(w, shear, control) == RunOutcome::cancelled) return std::nullopt;
+  if (r.records.empty() || r.records.back().displacement < displacement(w) - 1e-12) record(w);
+
+  r.steps = w.step_count();
+  r.shear_steps = w.step_count() - before_shear;
+  r.time_step = w.dt();
+  const double shear_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_shear).count();
+  r.particle_steps_per_s =
+      static_cast<double>(p.size()) * static_cast<double>(r.shear_steps) / shear_s;
+  r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return r;
+}
+
+}  // namespace shearbox

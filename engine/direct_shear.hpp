@@ -1,0 +1,105 @@
+// The direct shear test scene (physics.md §1, §3): a box of two halves with sawtooth platens,
+// generation by radius expansion, consolidation under a servo-controlled top platen, the friction
+// switch, and shearing of the lower half with records of the boundary forces.
+//
+// Geometry (physics.md conventions): x to the right, y up, origin at the left end of the shear
+// plane. The upper box (side walls at x = 0 and x = L above y = 0, with a flange on the right at
+// y = 0) is fixed; the top platen (a sawtooth, teeth pointing down) moves vertically and rotates
+// under the servo; the lower box (side walls at x = u and x = L + u below y = 0, a flange on the
+// left at y = 0, a sawtooth floor, teeth pointing up) moves right by the shear displacement u.
+// The flanges close the gaps that open between the halves at the shear plane as u grows.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "material.hpp"
+#include "run_control.hpp"
+#include "world.hpp"
+
+namespace shearbox {
+
+// Everything the scene needs, in SI units. api/ fills it from a validated job spec.
+struct DirectShearSetup {
+  double box_length = 0.088;    // L (unit: m)
+  double box_height = 0.056;    // H, both halves (unit: m)
+  double thickness = 1.0;       // b (unit: m)
+  double d50 = 0.7e-3;          // (unit: m); diameters uniform by number in [Dmin, Dmax]
+  double dmax_over_dmin = 3.0;  // Dmin + Dmax = 2 d50
+  double tooth_height = 0.7e-3;  // sawtooth platens (unit: m)
+  double tooth_pitch = 1.4e-3;   // (unit: m)
+  Material material;             // grains during shearing
+  double consolidation_friction = 0.0;  // mu_p of Table 1 during generation and consolidation
+  double normal_stress = 100e3;         // sigma_n (unit: Pa)
+  double max_displacement = 0.010;      // (unit: m)
+  double shear_velocity = 0.0;          // lower box speed (unit: m/s), > 0
+  double record_interval = 0.05e-3;     // (unit: m)
+  std::vector<double> snapshots;        // shear displacements to snapshot at (unit: m)
+  double time_step_safety = 0.5;
+  int threads = 1;
+  std::uint64_t seed = 1;
+  // [choice] Area fraction the particle count is chosen for (the consolidated specimen then fills
+  // about the box height): N = phi L H / mean disk area.
+  double target_area_fraction = 0.82;
+  // Equilibrium criterion of consolidation (physics.md §3 step 2): stress within 1 % of target
+  // and mean unbalanced force / mean contact force below 1e-3, held for `hold_steps` steps.
+  double equilibrium_stress_tolerance = 0.01;
+  double equilibrium_unbalanced_ratio = 1e-3;
+  std::int64_t equilibrium_hold_steps = 500;
+  std::int64_t max_consolidation_steps = 3'000'000;
+  double servo_gain = 0.5;              // alpha of physics.md §3.2
+  double servo_integral_steps = 100.0;   // integral time constant of the platen servo (steps)
+};
+
+// One record of the shearing stage (physics.md §4): forces on the bodies, platen motion.
+struct ShearRecord {
+  // Forces and the coordination number are means over the steps since the previous record.
+  double displacement;      // u (unit: m)
+  double shear_force;       // horizontal force on the upper box incl. the platen (unit: N)
+  double shear_force_lower; // minus the horizontal force on the lower box (unit: N)
+  double normal_force;      // vertical force on the platen (unit: N)
+  double vertical_displacement;  // platen rise since the start of shearing, + = dilation (m)
+  double platen_rotation;   // since the start of shearing, counter-clockwise (unit: rad)
+  double coordination_number;
+};
+
+// Particle state at a requested displacement, with the marked columns (physics.md §3 step 3).
+struct ShearSnapshot {
+  double displacement;  // (unit: m)
+  std::vector<double> x, y, theta;
+};
+
+struct SpecimenState {
+  std::size_t particle_count = 0;
+  double porosity = 0.0, void_ratio = 0.0, coordination_number = 0.0;
+  double height = 0.0;               // between the mean lines of the two sawtooth surfaces (m)
+  double normal_stress = 0.0;        // measured at the end of consolidation (Pa)
+  double unbalanced_ratio = 0.0;     // at the end of consolidation
+  std::int64_t consolidation_steps = 0;
+};
+
+struct DirectShearResult {
+  SpecimenState specimen;
+  std::vector<ShearRecord> records;
+  std::vector<ShearSnapshot> snapshots;
+  std::vector<std::int8_t> column;  // marked column 0..15 per particle, -1 unmarked
+  // Initial state of each particle at the start of shearing (the reference configuration).
+  std::vector<double> x0, y0, theta0, radius;
+  std::int64_t steps = 0;             // all stages
+  std::int64_t shear_steps = 0;
+  double time_step = 0.0;             // during shearing (unit: s)
+  double max_overlap_ratio = 0.0;     // largest seen during shearing
+  double wall_time = 0.0;             // (unit: s)
+  double particle_steps_per_s = 0.0;  // shearing stage
+};
+
+// Runs the whole test. Returns nothing when cancelled; throws NumericalInstability or
+// StageLimitExceeded when the run fails.
+std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& setup,
+                                                  const RunControl& control);
+
+// Number of particles the setup generates (for limits checked before a run).
+std::size_t direct_shear_particle_count(const DirectShearSetup& setup);
+
+}  // namespace shearbox
