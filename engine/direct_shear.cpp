@@ -77,8 +77,9 @@ WorldConfig world_config(const DirectShearSetup& s) {
 // counts both, g = alpha A / (sum kn dt + sum c_n). That proportional gain alone lags a dilating
 // specimen (measured: 115 kPa for a 100 kPa target after 2 mm of shear), so an integral term
 // supplies the steady velocity: v = g (e + sum e / n_i). Measured on a 22 x 14 mm box, records
-// after 0.2 mm within 2 % of the target: n_i = 1000 steps 42 of 57, 300 steps 51-54 of 57, 100
-// steps 54-57 of 57 (three seeds); alpha >= 2 diverges. [choice] alpha 0.5, n_i = 100 steps.
+// after 0.2 mm within 2 % of the target (seeds 1, 2, 3): n_i = 1000 steps 42 of 57 (seed 1), 300
+// steps 54, 51, 44 of 57, 100 steps 56, 54, 57 of 57; alpha >= 2 diverges. [choice] alpha 0.5,
+// n_i = 100 steps.
 // Speeds are capped at 1e-4 d50 of travel per step; the integral is held within the cap.
 class PlatenServo {
  public:
