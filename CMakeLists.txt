@@ -47,9 +47,11 @@ if(SHEARBOX_SANITIZE)
 endif()
 
 add_subdirectory(engine)
+add_subdirectory(analysis)
+add_subdirectory(api)
 
-add_executable(shearbox cli/main.cpp)
-target_link_libraries(shearbox PRIVATE shearbox_engine shearbox_flags)
+add_executable(shearbox cli/main.cpp cli/run_command.cpp)
+target_link_libraries(shearbox PRIVATE shearbox_api shearbox_flags)
 target_compile_definitions(shearbox PRIVATE SHEARBOX_VERSION="${PROJECT_VERSION}")
 
 if(SHEARBOX_BUILD_TESTS)

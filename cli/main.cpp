@@ -4,6 +4,8 @@
 #include <cstring>
 #include <string_view>
 
+#include "run_command.hpp"
+
 namespace {
 
 constexpr const char* kUsage =
@@ -13,6 +15,7 @@ constexpr const char* kUsage =
     "usage: shearbox <command> [options]\n"
     "\n"
     "commands:\n"
+    "  run         run one direct shear test (shearbox run --help)\n"
     "  version     print the version\n"
     "  help        print this text\n";
 
@@ -24,6 +27,7 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, stdout);
     return 0;
   }
+  if (cmd == "run") return shearbox::run_command(argc - 1, argv + 1);
   if (cmd == "version" || cmd == "--version") {
     std::puts("shearbox " SHEARBOX_VERSION);
     return 0;

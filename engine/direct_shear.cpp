@@ -30,7 +30,9 @@ void append_sawtooth(Polyline& line, double x0, double x1, double y, double pitc
     line.points.push_back({x0 + (x1 - x0) * k / (2.0 * teeth), y + ((k % 2) ? tip : 0.0)});
 }
 
-double flange_length(const DirectShearSetup& s) { return s.max_displacement + 2.0 * sizes(s).d_max; }
+double flange_length(const DirectShearSetup& s) {
+  return s.max_displacement + 2.0 * sizes(s).d_max;
+}
 
 void build_box(World& w, const DirectShearSetup& s) {
   const double L = s.box_length, half = 0.5 * s.box_height, h = s.tooth_height;
@@ -175,13 +177,18 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
   report("generating", 0.0);
   const Sizes d = sizes(s);
   const double half = 0.5 * s.box_height, h = s.tooth_height;
-  place_disks(w, {{0.0, -half + h}, {s.box_length, half - h}, direct_shear_particle_count(s),
-                  0.5 * d.d_min, 0.5 * d.d_max, s.seed});
+  place_disks(w, {{0.0, -half + h},
+                  {s.box_length, half - h},
+                  direct_shear_particle_count(s),
+                  0.5 * d.d_min,
+                  0.5 * d.d_max,
+                  s.seed});
   GrowthSpec growth;
   growth.target_stress = 0.25 * s.normal_stress;
   growth.steps_per_event = static_cast<std::int64_t>(20.0 * std::max(1.0, s.box_height / 0.01));
-  if (grow_to_stress(w, growth, [&](const World& world) { return servo.stress(world); },
-                     [&] { return control.cancelled(); }) < 0)
+  if (grow_to_stress(
+          w, growth, [&](const World& world) { return servo.stress(world); },
+          [&] { return control.cancelled(); }) < 0)
     return std::nullopt;
   report("generating", 1.0);
 
@@ -195,8 +202,8 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
   consolidate.done = [&](const World& world) {
     const double err = std::abs(servo.stress(world) / s.normal_stress - 1.0);
     // The unbalanced-force pass costs a sweep over the particles: look every 50 steps.
-    const bool balanced = world.step_count() % 50 != 0 ||
-                          unbalanced_ratio(world) <= s.equilibrium_unbalanced_ratio;
+    const bool balanced =
+        world.step_count() % 50 != 0 || unbalanced_ratio(world) <= s.equilibrium_unbalanced_ratio;
     held = (err <= s.equilibrium_stress_tolerance && balanced) ? held + 1 : 0;
     return held > s.equilibrium_hold_steps;
   };

@@ -22,14 +22,14 @@ namespace shearbox {
 
 // Everything the scene needs, in SI units. api/ fills it from a validated job spec.
 struct DirectShearSetup {
-  double box_length = 0.088;    // L (unit: m)
-  double box_height = 0.056;    // H, both halves (unit: m)
-  double thickness = 1.0;       // b (unit: m)
-  double d50 = 0.7e-3;          // (unit: m); diameters uniform by number in [Dmin, Dmax]
-  double dmax_over_dmin = 3.0;  // Dmin + Dmax = 2 d50
-  double tooth_height = 0.7e-3;  // sawtooth platens (unit: m)
-  double tooth_pitch = 1.4e-3;   // (unit: m)
-  Material material;             // grains during shearing
+  double box_length = 0.088;            // L (unit: m)
+  double box_height = 0.056;            // H, both halves (unit: m)
+  double thickness = 1.0;               // b (unit: m)
+  double d50 = 0.7e-3;                  // (unit: m); diameters uniform by number in [Dmin, Dmax]
+  double dmax_over_dmin = 3.0;          // Dmin + Dmax = 2 d50
+  double tooth_height = 0.7e-3;         // sawtooth platens (unit: m)
+  double tooth_pitch = 1.4e-3;          // (unit: m)
+  Material material;                    // grains during shearing
   double consolidation_friction = 0.0;  // mu_p of Table 1 during generation and consolidation
   double normal_stress = 100e3;         // sigma_n (unit: Pa)
   double max_displacement = 0.010;      // (unit: m)
@@ -49,18 +49,18 @@ struct DirectShearSetup {
   std::int64_t equilibrium_hold_steps = 500;
   std::int64_t max_consolidation_steps = 3'000'000;
   double servo_gain = 0.5;              // alpha of physics.md §3.2
-  double servo_integral_steps = 100.0;   // integral time constant of the platen servo (steps)
+  double servo_integral_steps = 100.0;  // integral time constant of the platen servo (steps)
 };
 
 // One record of the shearing stage (physics.md §4): forces on the bodies, platen motion.
 struct ShearRecord {
   // Forces and the coordination number are means over the steps since the previous record.
-  double displacement;      // u (unit: m)
-  double shear_force;       // horizontal force on the upper box incl. the platen (unit: N)
-  double shear_force_lower; // minus the horizontal force on the lower box (unit: N)
-  double normal_force;      // vertical force on the platen (unit: N)
+  double displacement;           // u (unit: m)
+  double shear_force;            // horizontal force on the upper box incl. the platen (unit: N)
+  double shear_force_lower;      // minus the horizontal force on the lower box (unit: N)
+  double normal_force;           // vertical force on the platen (unit: N)
   double vertical_displacement;  // platen rise since the start of shearing, + = dilation (m)
-  double platen_rotation;   // since the start of shearing, counter-clockwise (unit: rad)
+  double platen_rotation;        // since the start of shearing, counter-clockwise (unit: rad)
   double coordination_number;
 };
 
@@ -73,9 +73,9 @@ struct ShearSnapshot {
 struct SpecimenState {
   std::size_t particle_count = 0;
   double porosity = 0.0, void_ratio = 0.0, coordination_number = 0.0;
-  double height = 0.0;               // between the mean lines of the two sawtooth surfaces (m)
-  double normal_stress = 0.0;        // measured at the end of consolidation (Pa)
-  double unbalanced_ratio = 0.0;     // at the end of consolidation
+  double height = 0.0;            // between the mean lines of the two sawtooth surfaces (m)
+  double normal_stress = 0.0;     // measured at the end of consolidation (Pa)
+  double unbalanced_ratio = 0.0;  // at the end of consolidation
   std::int64_t consolidation_steps = 0;
 };
 
@@ -86,7 +86,7 @@ struct DirectShearResult {
   std::vector<std::int8_t> column;  // marked column 0..15 per particle, -1 unmarked
   // Initial state of each particle at the start of shearing (the reference configuration).
   std::vector<double> x0, y0, theta0, radius;
-  std::int64_t steps = 0;             // all stages
+  std::int64_t steps = 0;  // all stages
   std::int64_t shear_steps = 0;
   double time_step = 0.0;             // during shearing (unit: s)
   double max_overlap_ratio = 0.0;     // largest seen during shearing

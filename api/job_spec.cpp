@@ -1,0 +1,399 @@
+#include "job_spec.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+namespace shearbox {
+
+namespace {
+
+using json = nlohmann::json;
+
+struct Field {
+  FieldInfo info;
+  double& (*get)(JobSpec&);
+};
+
+#define SB_FIELD(ptr, unit, lo, hi, integer, desc, member)                             \
+  Field {                                                                              \
+    {ptr, unit, lo, hi, integer, desc}, [](JobSpec& s) -> double& { return s.member; } \
+  }
+
+// The one table of numeric fields: pointer, unit, allowed range, meaning. Defaults are the
+// member initialisers of job_spec.hpp. Ranges are [choice]s that keep a run physical and
+// finishable; each says why in its description where it is not obvious.
+const std::vector<Field>& fields() {
+  static const std::vector<Field> table = {
+      SB_FIELD("/seed", "", 0, 9007199254740992.0, true, "random seed of specimen generation",
+               seed),
+      SB_FIELD("/specimen/box_length_mm", "mm", 5, 200, false, "box length L",
+               specimen.box_length_mm),
+      SB_FIELD("/specimen/box_height_mm", "mm", 4, 150, false, "box height H, both halves",
+               specimen.box_height_mm),
+      SB_FIELD("/specimen/d50_mm", "mm", 0.05, 10, false, "median diameter (Dmin + Dmax = 2 d50)",
+               specimen.d50_mm),
+      SB_FIELD("/specimen/dmax_over_dmin", "", 1, 5, false,
+               "size ratio, diameters uniform by number", specimen.dmax_over_dmin),
+      SB_FIELD("/specimen/consolidation_friction", "", 0, 1, false,
+               "friction during generation and consolidation (Table 1 mu_p)",
+               specimen.consolidation_friction),
+      SB_FIELD("/specimen/thickness_mm", "mm", 0.01, 10000, false,
+               "out-of-plane thickness b of the disks", specimen.thickness_mm),
+      SB_FIELD("/specimen/tooth_height_mm", "mm", 0, 10, false, "sawtooth platen tooth height",
+               specimen.tooth_height_mm),
+      SB_FIELD("/specimen/tooth_pitch_mm", "mm", 0.1, 20, false, "sawtooth platen tooth pitch",
+               specimen.tooth_pitch_mm),
+      SB_FIELD("/material/density_kg_m3", "kg/m^3", 100, 20000, false, "grain density",
+               material.density_kg_m3),
+      SB_FIELD("/material/shear_modulus_GPa", "GPa", 0.001, 1000, false, "grain shear modulus G",
+               material.shear_modulus_GPa),
+      SB_FIELD("/material/poisson", "", 0, 0.49, false, "grain Poisson ratio", material.poisson),
+      SB_FIELD("/material/friction", "", 0, 2, false, "particle-particle friction during shearing",
+               material.friction),
+      SB_FIELD("/material/wall_friction", "", 0, 2, false,
+               "particle-boundary friction during shearing", material.wall_friction),
+      SB_FIELD("/material/rolling_friction", "", 0, 1, false, "rolling resistance mu_r (0 = off)",
+               material.rolling_friction),
+      SB_FIELD("/material/damping_ratio_normal", "", 0, 1, false,
+               "normal viscous damping, fraction of critical", material.damping_ratio_normal),
+      SB_FIELD("/material/damping_ratio_shear", "", 0, 1, false,
+               "shear viscous damping, fraction of critical", material.damping_ratio_shear),
+      SB_FIELD("/test/normal_stress_kPa", "kPa", 1, 5000, false,
+               "normal stress held by the platen servo", test.normal_stress_kPa),
+      SB_FIELD("/test/max_displacement_mm", "mm", 0.1, 20, false,
+               "shear displacement at which the test ends", test.max_displacement_mm),
+      SB_FIELD("/test/inertial_number", "", 1e-5, 0.1, false,
+               "target inertial number setting the shear speed (quasi-static below ~1e-3)",
+               test.inertial_number),
+      SB_FIELD("/test/record_interval_mm", "mm", 0.005, 1, false, "displacement between records",
+               test.record_interval_mm),
+      SB_FIELD("/numerics/time_step_safety", "", 0.05, 1, false,
+               "time step as a fraction of the damped critical step (docs/NUMERICS.md)",
+               numerics.time_step_safety),
+      SB_FIELD("/numerics/threads", "", 1, 64, true, "engine threads for this job",
+               numerics.threads),
+      SB_FIELD("/analysis/window_height_mm", "mm", 1, 150, false,
+               "sampling window height about the shear plane (default: half the box height)",
+               analysis.window_height_mm),
+      SB_FIELD("/analysis/grid_dx_mm", "mm", 0.05, 10, false, "strain grid spacing, horizontal",
+               analysis.grid_dx_mm),
+      SB_FIELD("/analysis/grid_dy_mm", "mm", 0.05, 10, false, "strain grid spacing, vertical",
+               analysis.grid_dy_mm),
+  };
+  return table;
+}
+#undef SB_FIELD
+
+// Table 1 of physics.md: size ratio, consolidation friction, normal stress.
+struct PresetRow {
+  const char* name;
+  double ratio, mu_p, sigma_kPa;
+};
+constexpr PresetRow kPresets[] = {
+    {"A", 3.0, 0.0, 300}, {"B", 1.1, 0.0, 300}, {"C", 3.0, 0.3, 100}, {"D", 3.0, 0.0, 100},
+    {"E", 1.1, 0.3, 100}, {"F", 1.1, 0.0, 100}, {"G", 3.0, 0.5, 50},  {"H", 1.1, 0.0, 50},
+    {"I", 3.0, 0.5, 25},  {"J", 1.1, 0.5, 25},  {"K", 3.0, 0.5, 15},
+};
+
+std::string describe(const json& v) {
+  std::string s = v.dump();
+  return s.size() > 60 ? s.substr(0, 57) + "..." : s;
+}
+
+std::string format_range(const FieldInfo& f) {
+  std::ostringstream s;
+  s << (f.integer ? "an integer" : "a number") << " in [" << f.min << ", " << f.max << "]";
+  if (*f.unit) s << " " << f.unit;
+  return s.str();
+}
+
+void set_bool(const json& v, const std::string& ptr, bool& out, std::vector<FieldError>& errors) {
+  if (!v.is_boolean()) {
+    errors.push_back({ptr, "must be true or false, got " + describe(v)});
+    return;
+  }
+  out = v.get<bool>();
+}
+
+}  // namespace
+
+SpecError::SpecError(std::vector<FieldError> errors)
+    : std::runtime_error([&] {
+        std::string m = "invalid job spec:";
+        for (const auto& e : errors) m += " " + e.pointer + ": " + e.message + ";";
+        return m;
+      }()),
+      errors_(std::move(errors)) {}
+
+const std::vector<FieldInfo>& numeric_fields() {
+  static const std::vector<FieldInfo> infos = [] {
+    std::vector<FieldInfo> v;
+    for (const Field& f : fields()) v.push_back(f.info);
+    return v;
+  }();
+  return infos;
+}
+
+const std::vector<std::string>& preset_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const PresetRow& p : kPresets) v.emplace_back(p.name);
+    return v;
+  }();
+  return names;
+}
+
+JobSpec preset_spec(const std::string& name) {
+  for (const PresetRow& p : kPresets) {
+    if (name != p.name) continue;
+    JobSpec s;
+    s.preset = name;
+    s.label = std::string("preset ") + p.name;
+    s.specimen.dmax_over_dmin = p.ratio;
+    s.specimen.consolidation_friction = p.mu_p;
+    s.test.normal_stress_kPa = p.sigma_kPa;
+    return s;
+  }
+  throw std::out_of_range("unknown preset '" + name + "'");
+}
+
+JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
+  std::vector<FieldError> errors;
+  if (!request.is_object())
+    throw SpecError(std::vector<FieldError>{{"", "the job spec must be a JSON object"}});
+  JobSpec spec;
+  if (request.contains("preset")) {
+    const json& p = request["preset"];
+    if (!p.is_string()) {
+      errors.push_back({"/preset", "must be a string, one of A-K"});
+    } else {
+      try {
+        spec = preset_spec(p.get<std::string>());
+      } catch (const std::out_of_range&) {
+        errors.push_back({"/preset", "unknown preset " + describe(p) + "; allowed: A, B, ..., K"});
+      }
+    }
+  }
+  static const std::vector<std::string> groups = {"specimen", "material", "test", "numerics",
+                                                  "analysis"};
+  for (const auto& [key, value] : request.items()) {
+    const std::string ptr = "/" + key;
+    if (key == "preset") continue;
+    if (key == "label") {
+      if (!value.is_string() || value.get<std::string>().size() > 200)
+        errors.push_back({ptr, "must be a string of at most 200 characters"});
+      else
+        spec.label = value.get<std::string>();
+      continue;
+    }
+    if (key == "seed") continue;  // a numeric field of the table, handled below
+    if (std::find(groups.begin(), groups.end(), key) == groups.end()) {
+      errors.push_back({ptr,
+                        "unknown field; allowed: preset, label, seed, specimen, material, "
+                        "test, numerics, analysis"});
+      continue;
+    }
+    if (!value.is_object()) {
+      errors.push_back({ptr, "must be an object"});
+      continue;
+    }
+    for (const auto& [name, v] : value.items()) {
+      const std::string fptr = ptr + "/" + name;
+      if (fptr == "/test/shear_velocity_mm_per_min") {
+        if (v.is_null()) {
+          spec.test.shear_velocity_mm_per_min.reset();
+        } else if (!v.is_number() || !(v.get<double>() >= 1e-3 && v.get<double>() <= 1e7)) {
+          errors.push_back(
+              {fptr, "must be null or a number in [0.001, 1e+07] mm/min, got " + describe(v)});
+        } else {
+          spec.test.shear_velocity_mm_per_min = v.get<double>();
+        }
+        continue;
+      }
+      if (fptr == "/analysis/snapshots_mm") {
+        if (!v.is_array() || v.size() > 32) {
+          errors.push_back({fptr, "must be an array of at most 32 displacements in mm"});
+          continue;
+        }
+        spec.analysis.snapshots_mm.clear();
+        for (std::size_t k = 0; k < v.size(); ++k) {
+          if (!v[k].is_number() || !(v[k].get<double>() >= 0.0))
+            errors.push_back({fptr + "/" + std::to_string(k), "must be a number >= 0 mm"});
+          else
+            spec.analysis.snapshots_mm.push_back(v[k].get<double>());
+        }
+        continue;
+      }
+      if (fptr == "/analysis/window") {
+        set_bool(v, fptr, spec.analysis.window, errors);
+        continue;
+      }
+      if (fptr == "/analysis/anisotropy") {
+        set_bool(v, fptr, spec.analysis.anisotropy, errors);
+        continue;
+      }
+      if (fptr == "/analysis/strain_field") {
+        set_bool(v, fptr, spec.analysis.strain_field, errors);
+        continue;
+      }
+      if (fptr == "/analysis/bands") {
+        set_bool(v, fptr, spec.analysis.bands, errors);
+        continue;
+      }
+      const auto f = std::find_if(fields().begin(), fields().end(),
+                                  [&](const Field& x) { return fptr == x.info.pointer; });
+      if (f == fields().end()) {
+        errors.push_back({fptr, "unknown field"});
+        continue;
+      }
+      (void)f;
+    }
+  }
+  // Numeric fields, in table order (so errors come in a stable order).
+  for (const Field& f : fields()) {
+    const json::json_pointer p(f.info.pointer);
+    if (!request.contains(p)) continue;
+    const json& v = request[p];
+    if (!v.is_number()) {
+      errors.push_back(
+          {f.info.pointer, "must be " + format_range(f.info) + ", got " + describe(v)});
+      continue;
+    }
+    const double x = v.get<double>();
+    if (!(x >= f.info.min && x <= f.info.max) || (f.info.integer && std::floor(x) != x)) {
+      errors.push_back(
+          {f.info.pointer, "must be " + format_range(f.info) + ", got " + describe(v)});
+      continue;
+    }
+    f.get(spec) = x;
+  }
+  if (!errors.empty()) throw SpecError(std::move(errors));
+
+  // Defaults that follow the box when not given: the window is half the box height (the
+  // paper's 28 of 56 mm) and default snapshots past the end of the test are dropped.
+  if (!request.contains(json::json_pointer("/analysis/window_height_mm")))
+    spec.analysis.window_height_mm = 0.5 * spec.specimen.box_height_mm;
+  if (!request.contains(json::json_pointer("/analysis/snapshots_mm")))
+    std::erase_if(spec.analysis.snapshots_mm,
+                  [&](double u) { return u > spec.test.max_displacement_mm; });
+
+  // Cross-field rules and hard limits.
+  const SpecimenSpec& sp = spec.specimen;
+  const double d_max = 2.0 * sp.d50_mm * sp.dmax_over_dmin / (1.0 + sp.dmax_over_dmin);
+  if (sp.box_height_mm < 8.0 * d_max)
+    errors.push_back({"/specimen/box_height_mm", "must be at least 8 largest diameters (" +
+                                                     std::to_string(8.0 * d_max) + " mm)"});
+  if (sp.box_length_mm < 8.0 * d_max)
+    errors.push_back({"/specimen/box_length_mm", "must be at least 8 largest diameters (" +
+                                                     std::to_string(8.0 * d_max) + " mm)"});
+  if (sp.tooth_height_mm > 0.25 * sp.box_height_mm)
+    errors.push_back({"/specimen/tooth_height_mm", "must be at most a quarter of box_height_mm"});
+  if (spec.test.max_displacement_mm > 0.5 * sp.box_length_mm)
+    errors.push_back({"/test/max_displacement_mm", "must be at most half of box_length_mm"});
+  if (spec.test.record_interval_mm > spec.test.max_displacement_mm)
+    errors.push_back({"/test/record_interval_mm", "must not exceed max_displacement_mm"});
+  for (std::size_t k = 0; k < spec.analysis.snapshots_mm.size(); ++k)
+    if (spec.analysis.snapshots_mm[k] > spec.test.max_displacement_mm)
+      errors.push_back(
+          {"/analysis/snapshots_mm/" + std::to_string(k), "must not exceed max_displacement_mm"});
+  if (spec.analysis.window_height_mm > sp.box_height_mm)
+    errors.push_back({"/analysis/window_height_mm", "must not exceed box_height_mm"});
+  if (errors.empty()) {
+    const std::size_t n = direct_shear_particle_count(to_setup(spec));
+    if (n > limits.max_particles)
+      errors.push_back({"/specimen", "the specimen would have " + std::to_string(n) +
+                                         " particles; the limit is " +
+                                         std::to_string(limits.max_particles)});
+    const double work = estimated_particle_steps(spec);
+    if (work > limits.max_particle_steps) {
+      std::ostringstream m;
+      m << "the run would take about " << work << " particle-steps; the limit is "
+        << limits.max_particle_steps << " (reduce the box, raise d50 or inertial_number)";
+      errors.push_back({"/test", m.str()});
+    }
+  }
+  if (!errors.empty()) throw SpecError(std::move(errors));
+  return spec;
+}
+
+json to_json(const JobSpec& s) {
+  json j;
+  j["preset"] = s.preset ? json(*s.preset) : json(nullptr);
+  j["label"] = s.label;
+  JobSpec copy = s;
+  for (const Field& f : fields()) {
+    const double v = f.get(copy);
+    j[json::json_pointer(f.info.pointer)] =
+        f.info.integer ? json(static_cast<std::int64_t>(v)) : json(v);
+  }
+  j["test"]["shear_velocity_mm_per_min"] =
+      s.test.shear_velocity_mm_per_min ? json(*s.test.shear_velocity_mm_per_min) : json(nullptr);
+  j["analysis"]["snapshots_mm"] = s.analysis.snapshots_mm;
+  j["analysis"]["window"] = s.analysis.window;
+  j["analysis"]["anisotropy"] = s.analysis.anisotropy;
+  j["analysis"]["strain_field"] = s.analysis.strain_field;
+  j["analysis"]["bands"] = s.analysis.bands;
+  return j;
+}
+
+double shear_velocity_for(const JobSpec& s) {
+  if (s.test.shear_velocity_mm_per_min) return *s.test.shear_velocity_mm_per_min * 1e-3 / 60.0;
+  // I = (v / h_band) d50 sqrt(rho / sigma), h_band = 10 d50  =>  v = 10 I sqrt(sigma / rho).
+  return 10.0 * s.test.inertial_number *
+         std::sqrt(s.test.normal_stress_kPa * 1e3 / s.material.density_kg_m3);
+}
+
+double inertial_number_of(const JobSpec& s) {
+  return shear_velocity_for(s) / 10.0 *
+         std::sqrt(s.material.density_kg_m3 / (s.test.normal_stress_kPa * 1e3));
+}
+
+DirectShearSetup to_setup(const JobSpec& s) {
+  DirectShearSetup d;
+  d.box_length = s.specimen.box_length_mm * 1e-3;
+  d.box_height = s.specimen.box_height_mm * 1e-3;
+  d.thickness = s.specimen.thickness_mm * 1e-3;
+  d.d50 = s.specimen.d50_mm * 1e-3;
+  d.dmax_over_dmin = s.specimen.dmax_over_dmin;
+  d.tooth_height = s.specimen.tooth_height_mm * 1e-3;
+  d.tooth_pitch = s.specimen.tooth_pitch_mm * 1e-3;
+  d.consolidation_friction = s.specimen.consolidation_friction;
+  d.material.density = s.material.density_kg_m3;
+  d.material.shear_modulus = s.material.shear_modulus_GPa * 1e9;
+  d.material.poisson = s.material.poisson;
+  d.material.friction = s.material.friction;
+  d.material.wall_friction = s.material.wall_friction;
+  d.material.rolling_friction = s.material.rolling_friction;
+  d.material.damping_ratio_normal = s.material.damping_ratio_normal;
+  d.material.damping_ratio_shear = s.material.damping_ratio_shear;
+  d.normal_stress = s.test.normal_stress_kPa * 1e3;
+  d.max_displacement = s.test.max_displacement_mm * 1e-3;
+  d.shear_velocity = shear_velocity_for(s);
+  d.record_interval = s.test.record_interval_mm * 1e-3;
+  for (double u : s.analysis.snapshots_mm) d.snapshots.push_back(u * 1e-3);
+  d.time_step_safety = s.numerics.time_step_safety;
+  d.threads = static_cast<int>(s.numerics.threads);
+  d.seed = static_cast<std::uint64_t>(s.seed);
+  return d;
+}
+
+double estimated_particle_steps(const JobSpec& s) {
+  const DirectShearSetup d = to_setup(s);
+  // Stiffest contact: a pair of the smallest disks carrying a force-chain load of 3 sigma d_max b.
+  const double d_min = 2.0 * d.d50 / (1.0 + d.dmax_over_dmin), d_max = d_min * d.dmax_over_dmin;
+  const double nu = d.material.poisson, g = d.material.shear_modulus;
+  const double e_star = 2.0 * g * (1.0 + nu) / (2.0 * (1.0 - nu * nu));
+  const double r_star = 0.25 * d_min, force = 3.0 * d.normal_stress * d_max * d.thickness;
+  const double delta = std::pow(force / (4.0 / 3.0 * e_star * std::sqrt(r_star)), 2.0 / 3.0);
+  const double k = 2.0 * e_star * std::sqrt(r_star * delta);
+  const double m = d.material.density * std::numbers::pi * 0.25 * d_min * d_min * d.thickness;
+  const double bt = d.material.damping_ratio_shear * std::sqrt(3.0);
+  const double dt =
+      d.time_step_safety * 2.0 * std::sqrt(m / (6.0 * k)) * (std::sqrt(1.0 + bt * bt) - bt);
+  // Generation and consolidation take of the order of 1e5 steps (measured 0.3-1.5e5).
+  const double steps = d.max_displacement / (d.shear_velocity * dt) + 2e5;
+  return steps * static_cast<double>(direct_shear_particle_count(d));
+}
+
+}  // namespace shearbox

@@ -1,0 +1,122 @@
+// The job spec (physics.md §8): the one request shape of the API and the command line, as value
+// types in the lab's units (named in the fields), with every field's default, unit and allowed
+// range in one table (job_spec.cpp) that validation, the presets and the docs read from.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/direct_shear.hpp"
+
+namespace shearbox {
+
+struct SpecimenSpec {
+  double box_length_mm = 88.0;
+  double box_height_mm = 56.0;
+  double d50_mm = 0.7;
+  double dmax_over_dmin = 3.0;
+  double consolidation_friction = 0.0;
+  double thickness_mm = 1000.0;
+  double tooth_height_mm = 0.7;
+  double tooth_pitch_mm = 1.4;
+};
+
+struct MaterialSpec {
+  double density_kg_m3 = 2650.0;
+  double shear_modulus_GPa = 29.0;
+  double poisson = 0.3;
+  double friction = 0.5;
+  double wall_friction = 0.9;
+  double rolling_friction = 0.1;
+  double damping_ratio_normal = 1.0;
+  double damping_ratio_shear = 1.0;
+};
+
+struct TestSpec {
+  double normal_stress_kPa = 100.0;
+  double max_displacement_mm = 10.0;
+  double inertial_number = 1e-3;
+  // When given, the lower box moves at this speed and inertial_number is what it implies.
+  std::optional<double> shear_velocity_mm_per_min;
+  double record_interval_mm = 0.05;
+};
+
+struct NumericsSpec {
+  double time_step_safety = 0.5;
+  double threads = 1;  // integer-valued
+};
+
+struct AnalysisSpec {
+  double window_height_mm = 28.0;
+  double grid_dx_mm = 0.64;
+  double grid_dy_mm = 0.7;
+  std::vector<double> snapshots_mm{0.2, 1.8, 2.3, 5.0};
+  bool window = true, anisotropy = true, strain_field = true, bands = true;
+};
+
+struct JobSpec {
+  std::optional<std::string> preset;
+  std::string label;
+  double seed = 1;  // integer-valued
+  SpecimenSpec specimen;
+  MaterialSpec material;
+  TestSpec test;
+  NumericsSpec numerics;
+  AnalysisSpec analysis;
+};
+
+// One offending field: a JSON pointer into the request and what is wrong with it.
+struct FieldError {
+  std::string pointer;
+  std::string message;
+};
+
+// The request was rejected; nothing runs. Each error names the field, the value and the limit.
+class SpecError : public std::runtime_error {
+ public:
+  explicit SpecError(std::vector<FieldError> errors);
+  const std::vector<FieldError>& errors() const { return errors_; }
+
+ private:
+  std::vector<FieldError> errors_;
+};
+
+// A numeric field of the table: JSON pointer, unit, allowed closed range, whether integer.
+struct FieldInfo {
+  const char* pointer;
+  const char* unit;
+  double min, max;
+  bool integer;
+  const char* description;
+};
+const std::vector<FieldInfo>& numeric_fields();
+
+// Hard limits enforced at submission (api/job_spec.cpp says why each is where it is).
+struct JobLimits {
+  std::size_t max_particles = 50'000;
+  double max_particle_steps = 2e11;
+};
+
+// Presets A–K of physics.md Table 1, as full specs.
+const std::vector<std::string>& preset_names();
+JobSpec preset_spec(const std::string& name);  // throws std::out_of_range for an unknown name
+
+// Validates a request (preset -> request overrides) and returns the normalised spec.
+JobSpec parse_job_spec(const nlohmann::json& request, const JobLimits& limits = {});
+nlohmann::json to_json(const JobSpec& spec);
+
+// What the engine runs, in SI units.
+DirectShearSetup to_setup(const JobSpec& spec);
+// Inertial number I = gamma_dot d50 sqrt(rho / sigma), gamma_dot = v / (10 d50) (physics.md §3.1)
+// and its inverse.
+double shear_velocity_for(const JobSpec& spec);  // m/s
+double inertial_number_of(const JobSpec& spec);
+// Estimated engine work (particle-steps) of a run, for the run-time limit.
+double estimated_particle_steps(const JobSpec& spec);
+
+}  // namespace shearbox

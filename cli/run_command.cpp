@@ -1,0 +1,215 @@
+#include "run_command.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "api/job_spec.hpp"
+#include "api/result_json.hpp"
+#include "engine/direct_shear.hpp"
+#include "engine/errors.hpp"
+
+namespace shearbox {
+
+namespace {
+
+using json = nlohmann::json;
+
+constexpr const char* kRunUsage =
+    "usage: shearbox run [--preset A..K] [--spec FILE.json] [--set path=value ...] [--out DIR]\n"
+    "\n"
+    "Runs one direct shear test and writes DIR/result.json (normalised spec, parameters, curves)\n"
+    "and DIR/curves.csv. --set takes a field path of the job spec, e.g.\n"
+    "  --set test.normal_stress_kPa=300 --set specimen.box_length_mm=22\n"
+    "Default DIR: shearbox-result. Exit status: 0 done, 2 invalid spec, 1 run failed,\n"
+    "130 interrupted (Ctrl-C cancels the run).\n";
+
+std::atomic<bool> g_cancel{false};
+extern "C" void on_sigint(int) { g_cancel.store(true); }
+
+// RFC 9457 problem details, printed on stderr.
+int problem(int exit_code, const json& doc) {
+  std::cerr << doc.dump(2) << "\n";
+  return exit_code;
+}
+
+int usage_problem(const std::string& detail) {
+  return problem(2, {{"type", "/problems/usage"},
+                     {"title", "Invalid command line"},
+                     {"status", 400},
+                     {"detail", detail + "\n" + kRunUsage}});
+}
+
+class ProgressBar {
+ public:
+  ProgressBar() : tty_(isatty(fileno(stderr)) != 0) {}
+  void operator()(const Progress& p) {
+    const int percent = static_cast<int>(p.fraction * 100.0);
+    if (tty_) {
+      const int filled = percent / 4;
+      std::fprintf(stderr, "\r%-13.*s [%-25s] %3d%%", static_cast<int>(p.stage.size()),
+                   p.stage.data(), std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                   percent);
+      std::fflush(stderr);
+      if (p.fraction >= 1.0) std::fputc('\n', stderr);
+      return;
+    }
+    // Plain lines: one per stage start and per tenth of the stage.
+    const int decile = percent / 10;
+    if (stage_ != p.stage || decile != decile_) {
+      std::fprintf(stderr, "%.*s %d%%\n", static_cast<int>(p.stage.size()), p.stage.data(),
+                   decile * 10);
+      stage_ = std::string(p.stage);
+      decile_ = decile;
+    }
+  }
+
+ private:
+  bool tty_;
+  std::string stage_;
+  int decile_ = -1;
+};
+
+}  // namespace
+
+int run_command(int argc, char** argv) {
+  json request = json::object();
+  std::string out_dir = "shearbox-result";
+  std::vector<std::pair<std::string, std::string>> sets;
+  std::string preset, spec_file;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    auto value = [&]() -> std::string {
+      if (k + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+      return argv[++k];
+    };
+    try {
+      if (a == "--help" || a == "-h") {
+        std::fputs(kRunUsage, stdout);
+        return 0;
+      } else if (a == "--preset") {
+        preset = value();
+      } else if (a == "--spec") {
+        spec_file = value();
+      } else if (a == "--out") {
+        out_dir = value();
+      } else if (a == "--set") {
+        const std::string s = value();
+        const auto eq = s.find('=');
+        if (eq == std::string::npos || eq == 0)
+          return usage_problem("--set expects path=value, got '" + s + "'");
+        sets.emplace_back(s.substr(0, eq), s.substr(eq + 1));
+      } else {
+        return usage_problem("unknown option '" + a + "'");
+      }
+    } catch (const std::invalid_argument& e) {
+      return usage_problem(e.what());
+    }
+  }
+  if (!spec_file.empty()) {
+    std::ifstream in(spec_file);
+    if (!in) return usage_problem("cannot read --spec file '" + spec_file + "'");
+    try {
+      request = json::parse(in);
+    } catch (const json::parse_error& e) {
+      return problem(2, {{"type", "/problems/malformed-json"},
+                         {"title", "The spec file is not valid JSON"},
+                         {"status", 400},
+                         {"detail", e.what()}});
+    }
+  }
+  if (!preset.empty()) request["preset"] = preset;
+  for (const auto& [path, text] : sets) {
+    std::string pointer = "/" + path;
+    for (char& c : pointer)
+      if (c == '.') c = '/';
+    json v;
+    try {
+      v = json::parse(text);
+    } catch (const json::parse_error&) {
+      v = text;  // a bare word is a string
+    }
+    try {
+      request[json::json_pointer(pointer)] = v;
+    } catch (const json::exception& e) {
+      return usage_problem("--set " + path + ": " + e.what());
+    }
+  }
+
+  JobSpec spec;
+  try {
+    spec = parse_job_spec(request);
+  } catch (const SpecError& e) {
+    json errors = json::array();
+    for (const FieldError& f : e.errors())
+      errors.push_back({{"pointer", f.pointer}, {"detail", f.message}});
+    return problem(2, {{"type", "/problems/invalid-spec"},
+                       {"title", "The job spec is invalid"},
+                       {"status", 422},
+                       {"detail", "nothing was run"},
+                       {"errors", errors}});
+  }
+
+  std::signal(SIGINT, on_sigint);
+  ProgressBar bar;
+  RunControl control;
+  control.cancel = &g_cancel;
+  control.on_progress = [&](const Progress& p) { bar(p); };
+  std::optional<DirectShearResult> run;
+  try {
+    run = run_direct_shear(to_setup(spec), control);
+  } catch (const NumericalInstability& e) {
+    return problem(1, {{"type", "/problems/numerical-instability"},
+                       {"title", "The simulation became numerically unstable"},
+                       {"status", 500},
+                       {"detail", e.what()},
+                       {"quantity", e.quantity()},
+                       {"value", e.value()},
+                       {"limit", e.limit()},
+                       {"step", e.step()}});
+  } catch (const StageLimitExceeded& e) {
+    return problem(1, {{"type", "/problems/stage-limit"},
+                       {"title", "A stage of the test did not finish"},
+                       {"status", 500},
+                       {"detail", e.what()}});
+  }
+  if (!run) {
+    std::fputs("\ncancelled\n", stderr);
+    return 130;
+  }
+  const JobResult result = analyse(spec, *run);
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  json doc = {{"spec", to_json(spec)},
+              {"parameters", result.parameters},
+              {"parameter_units", parameter_units()},
+              {"curves", curves_json(result.curves)}};
+  std::ofstream(out_dir + "/result.json") << doc.dump(2) << "\n";
+  std::ofstream csv(out_dir + "/curves.csv");
+  write_curves_csv(csv, result.curves);
+  if (!csv)
+    return problem(1, {{"type", "/problems/io"},
+                       {"title", "Cannot write results"},
+                       {"status", 500},
+                       {"detail", "writing " + out_dir + "/curves.csv"}});
+  const json& p = result.parameters;
+  std::printf(
+      "peak phi_ds %.1f deg at %.2f mm, critical phi_ds %s, peak psi %.1f deg; "
+      "%zu particles, porosity %.3f; %.0f s\nresults in %s/\n",
+      p["peak_phi_ds_deg"].get<double>(), p["peak_displacement_mm"].get<double>(),
+      p["critical_phi_ds_deg"].is_null()
+          ? "not reached"
+          : (std::to_string(p["critical_phi_ds_deg"].get<double>()).substr(0, 4) + " deg").c_str(),
+      p["peak_psi_deg"].get<double>(), run->specimen.particle_count, run->specimen.porosity,
+      run->wall_time, out_dir.c_str());
+  return 0;
+}
+
+}  // namespace shearbox
