@@ -165,7 +165,9 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
   JobSpec spec;
   if (request.contains("preset")) {
     const json& p = request["preset"];
-    if (!p.is_string()) {
+    if (p.is_null()) {
+      // no preset: the defaults (what a normalised spec without one carries)
+    } else if (!p.is_string()) {
       errors.push_back({"/preset", "must be a string, one of A-K"});
     } else {
       try {

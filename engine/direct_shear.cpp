@@ -78,10 +78,10 @@ WorldConfig world_config(const DirectShearSetup& s) {
 // (measured: the stress locked 2 % off target, the platen dithering at its speed cap). So the gain
 // counts both, g = alpha A / (sum kn dt + sum c_n). That proportional gain alone lags a dilating
 // specimen (measured: 115 kPa for a 100 kPa target after 2 mm of shear), so an integral term
-// supplies the steady velocity: v = g (e + sum e / n_i). Measured on a 22 x 14 mm box, records
-// after 0.2 mm within 2 % of the target (seeds 1, 2, 3): n_i = 1000 steps 42 of 57 (seed 1), 300
-// steps 54, 51, 44 of 57, 100 steps 56, 54, 57 of 57; alpha >= 2 diverges. [choice] alpha 0.5,
-// n_i = 100 steps.
+// supplies the steady velocity: v = g (e + sum e / n_i). Measured on a 22 x 14 mm box (preset D,
+// 3 mm of shear), records after 0.2 mm outside 2 % of the target, of 57: n_i = 1000 steps: 15
+// (seed 1); 300: 3, 6, 13 (seeds 1-3); 100: 1, 3, 0; 50: 0, 0, 0, 0, 0 (seeds 1-5, largest
+// deviation 1.4 %); alpha >= 2 diverges. [choice] alpha 0.5, n_i = 50 steps.
 // Speeds are capped at 1e-4 d50 of travel per step; the integral is held within the cap.
 class PlatenServo {
  public:

@@ -49,7 +49,7 @@ struct DirectShearSetup {
   std::int64_t equilibrium_hold_steps = 500;
   std::int64_t max_consolidation_steps = 3'000'000;
   double servo_gain = 0.5;              // alpha of physics.md §3.2
-  double servo_integral_steps = 100.0;  // integral time constant of the platen servo (steps)
+  double servo_integral_steps = 50.0;   // integral time constant of the platen servo (steps)
 };
 
 // One record of the shearing stage (physics.md §4): forces on the bodies, platen motion.

@@ -1,7 +1,7 @@
 # One doctest binary per area; ctest runs each test case on its own so failures are named.
 function(shearbox_test name)
   add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
-  target_link_libraries(${name} PRIVATE shearbox_engine shearbox_flags doctest::doctest)
+  target_link_libraries(${name} PRIVATE shearbox_api shearbox_flags doctest::doctest)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   doctest_discover_tests(${name})
 endfunction()
@@ -18,3 +18,10 @@ shearbox_test(engine_tests
   engine/test_neighbor_search.cpp
   engine/test_stability.cpp
   engine/test_run_control.cpp)
+
+shearbox_test(api_tests api/test_job_spec.cpp)
+# The scene cases share one simulated test run, so ctest runs this binary whole (one process)
+# instead of one process per case, which would repeat the run for each.
+add_executable(scene_tests scene/test_direct_shear.cpp ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
+target_link_libraries(scene_tests PRIVATE shearbox_api shearbox_flags doctest::doctest)
+add_test(NAME scene_tests COMMAND scene_tests)

@@ -1,0 +1,106 @@
+// The job spec: defaults, presets, overrides, and each kind of bad input rejected with the field
+// named as a JSON pointer (physics.md §8).
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <string>
+
+#include "api/job_spec.hpp"
+
+using namespace shearbox;
+using json = nlohmann::json;
+
+namespace {
+// The errors a request is rejected with (empty when it is accepted).
+std::vector<FieldError> errors_of(const json& request) {
+  try {
+    parse_job_spec(request);
+  } catch (const SpecError& e) {
+    return e.errors();
+  }
+  return {};
+}
+bool names(const std::vector<FieldError>& errors, const std::string& pointer,
+           const std::string& fragment = "") {
+  return std::any_of(errors.begin(), errors.end(), [&](const FieldError& e) {
+    return e.pointer == pointer && e.message.find(fragment) != std::string::npos;
+  });
+}
+}  // namespace
+
+TEST_CASE("an empty request gets every default, and the normalised spec parses to itself") {
+  const JobSpec s = parse_job_spec(json::object());
+  CHECK(s.specimen.box_length_mm == 88.0);
+  CHECK(s.material.friction == 0.5);
+  CHECK(s.test.normal_stress_kPa == 100.0);
+  CHECK(s.analysis.window_height_mm == 28.0);
+  const json normal = to_json(s);
+  CHECK(to_json(parse_job_spec(normal)) == normal);
+  for (const FieldInfo& f : numeric_fields()) {
+    CAPTURE(f.pointer);
+    CHECK(normal.contains(json::json_pointer(f.pointer)));
+  }
+}
+
+TEST_CASE("presets A-K fill Table 1, and the request overrides them") {
+  REQUIRE(preset_names().size() == 11);
+  for (const std::string& name : preset_names()) CHECK_NOTHROW(parse_job_spec({{"preset", name}}));
+  const JobSpec d = parse_job_spec({{"preset", "D"}});
+  CHECK(d.specimen.dmax_over_dmin == 3.0);
+  CHECK(d.specimen.consolidation_friction == 0.0);
+  CHECK(d.test.normal_stress_kPa == 100.0);
+  const JobSpec j = parse_job_spec({{"preset", "J"}});
+  CHECK(j.specimen.dmax_over_dmin == 1.1);
+  CHECK(j.specimen.consolidation_friction == 0.5);
+  CHECK(j.test.normal_stress_kPa == 25.0);
+  const JobSpec o = parse_job_spec({{"preset", "D"}, {"test", {{"normal_stress_kPa", 300}}}});
+  CHECK(o.test.normal_stress_kPa == 300.0);
+  CHECK(o.specimen.dmax_over_dmin == 3.0);
+}
+
+TEST_CASE("each kind of bad input is rejected with the field named") {
+  CHECK(names(errors_of({{"colour", "red"}}), "/colour", "unknown field"));
+  CHECK(names(errors_of({{"specimen", {{"box_width_mm", 3}}}}), "/specimen/box_width_mm",
+              "unknown field"));
+  CHECK(names(errors_of({{"test", {{"normal_stress_kPa", "100"}}}}), "/test/normal_stress_kPa",
+              "got \"100\""));
+  CHECK(names(errors_of({{"material", {{"friction", 3}}}}), "/material/friction", "[0, 2]"));
+  CHECK(names(errors_of({{"material", {{"friction", -0.1}}}}), "/material/friction"));
+  CHECK(names(errors_of({{"preset", "Z"}}), "/preset", "unknown preset"));
+  CHECK(names(errors_of({{"preset", 4}}), "/preset"));
+  CHECK(names(errors_of({{"seed", 1.5}}), "/seed", "integer"));
+  CHECK(names(errors_of({{"numerics", {{"threads", 0}}}}), "/numerics/threads"));
+  CHECK(names(errors_of({{"specimen", 5}}), "/specimen", "object"));
+  CHECK(names(errors_of({{"analysis", {{"bands", "yes"}}}}), "/analysis/bands"));
+  CHECK(names(errors_of({{"analysis", {{"snapshots_mm", {1.0, -2.0}}}}}), "/analysis/snapshots_mm/1"));
+  CHECK(names(errors_of({{"test", {{"record_interval_mm", 0.5}, {"max_displacement_mm", 0.2}}}}),
+              "/test/record_interval_mm"));
+  CHECK(errors_of(json::array()).size() == 1);
+  // Several problems are all reported at once.
+  const auto many = errors_of({{"colour", 1}, {"material", {{"poisson", 0.7}, {"density_kg_m3", 1}}}});
+  CHECK(many.size() == 3);
+}
+
+TEST_CASE("hard limits: particle count and run time, with the limit named") {
+  const auto big = errors_of({{"specimen", {{"box_length_mm", 200}, {"box_height_mm", 150},
+                                            {"d50_mm", 0.1}}}});
+  CHECK(names(big, "/specimen", "limit is 50000"));
+  const auto slow = errors_of({{"test", {{"inertial_number", 1e-5}, {"max_displacement_mm", 20}}},
+                               {"specimen", {{"thickness_mm", 0.7}}}});
+  CHECK(names(slow, "/test", "particle-steps"));
+  // The default test is well inside both.
+  CHECK(estimated_particle_steps(parse_job_spec(json::object())) < JobLimits{}.max_particle_steps);
+}
+
+TEST_CASE("shear speed from the inertial number, and back") {
+  const JobSpec s = parse_job_spec(json::object());
+  // I = (v / 10 d50) d50 sqrt(rho / sigma) => v = 10 I sqrt(sigma / rho) = 0.0614 m/s at defaults.
+  CHECK(shear_velocity_for(s) == doctest::Approx(10 * 1e-3 * std::sqrt(100e3 / 2650.0)));
+  CHECK(inertial_number_of(s) == doctest::Approx(1e-3));
+  const JobSpec v = parse_job_spec({{"test", {{"shear_velocity_mm_per_min", 3000.0}}}});
+  CHECK(shear_velocity_for(v) == doctest::Approx(3.0 / 60.0));
+  CHECK(inertial_number_of(v) == doctest::Approx(3.0 / 60.0 / 10.0 * std::sqrt(2650.0 / 100e3)));
+  // The laboratory's 1 mm/min would take ~10^13 particle-steps: refused with the limit named.
+  CHECK(names(errors_of({{"test", {{"shear_velocity_mm_per_min", 1.0}}}}), "/test",
+              "particle-steps"));
+}
