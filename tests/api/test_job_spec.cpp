@@ -72,18 +72,20 @@ TEST_CASE("each kind of bad input is rejected with the field named") {
   CHECK(names(errors_of({{"numerics", {{"threads", 0}}}}), "/numerics/threads"));
   CHECK(names(errors_of({{"specimen", 5}}), "/specimen", "object"));
   CHECK(names(errors_of({{"analysis", {{"bands", "yes"}}}}), "/analysis/bands"));
-  CHECK(names(errors_of({{"analysis", {{"snapshots_mm", {1.0, -2.0}}}}}), "/analysis/snapshots_mm/1"));
+  CHECK(names(errors_of({{"analysis", {{"snapshots_mm", {1.0, -2.0}}}}}),
+              "/analysis/snapshots_mm/1"));
   CHECK(names(errors_of({{"test", {{"record_interval_mm", 0.5}, {"max_displacement_mm", 0.2}}}}),
               "/test/record_interval_mm"));
   CHECK(errors_of(json::array()).size() == 1);
   // Several problems are all reported at once.
-  const auto many = errors_of({{"colour", 1}, {"material", {{"poisson", 0.7}, {"density_kg_m3", 1}}}});
+  const auto many =
+      errors_of({{"colour", 1}, {"material", {{"poisson", 0.7}, {"density_kg_m3", 1}}}});
   CHECK(many.size() == 3);
 }
 
 TEST_CASE("hard limits: particle count and run time, with the limit named") {
-  const auto big = errors_of({{"specimen", {{"box_length_mm", 200}, {"box_height_mm", 150},
-                                            {"d50_mm", 0.1}}}});
+  const auto big =
+      errors_of({{"specimen", {{"box_length_mm", 200}, {"box_height_mm", 150}, {"d50_mm", 0.1}}}});
   CHECK(names(big, "/specimen", "limit is 50000"));
   const auto slow = errors_of({{"test", {{"inertial_number", 1e-5}, {"max_displacement_mm", 20}}},
                                {"specimen", {{"thickness_mm", 0.7}}}});

@@ -17,14 +17,16 @@ namespace {
 
 JobSpec small_spec(double max_displacement_mm, double consolidation_friction = 0.0,
                    double seed = 1) {
-  return parse_job_spec({{"preset", "D"},
-                         {"seed", seed},
-                         {"specimen",
-                          {{"box_length_mm", 22},
-                           {"box_height_mm", 14},
-                           {"consolidation_friction", consolidation_friction}}},
-                         {"test", {{"max_displacement_mm", max_displacement_mm}}},
-                         {"analysis", {{"snapshots_mm", {std::min(0.5, max_displacement_mm), max_displacement_mm}}}}});
+  return parse_job_spec(
+      {{"preset", "D"},
+       {"seed", seed},
+       {"specimen",
+        {{"box_length_mm", 22},
+         {"box_height_mm", 14},
+         {"consolidation_friction", consolidation_friction}}},
+       {"test", {{"max_displacement_mm", max_displacement_mm}}},
+       {"analysis",
+        {{"snapshots_mm", {std::min(0.5, max_displacement_mm), max_displacement_mm}}}}});
 }
 
 struct Run {
