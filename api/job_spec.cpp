@@ -243,13 +243,10 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
         set_bool(v, fptr, spec.analysis.bands, errors);
         continue;
       }
-      const auto f = std::find_if(fields().begin(), fields().end(),
-                                  [&](const Field& x) { return fptr == x.info.pointer; });
-      if (f == fields().end()) {
-        errors.push_back({fptr, "unknown field"});
-        continue;
-      }
-      (void)f;
+      // Numeric fields are read below, in table order; here only unknown names are caught.
+      const bool known = std::any_of(fields().begin(), fields().end(),
+                                     [&](const Field& x) { return fptr == x.info.pointer; });
+      if (!known) errors.push_back({fptr, "unknown field"});
     }
   }
   // Numeric fields, in table order (so errors come in a stable order).
