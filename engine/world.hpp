@@ -40,7 +40,12 @@ struct TimeStepConfig {
 
 // Thresholds past which a run is declared unstable (physics.md §2.5). [choice] values.
 struct InstabilityLimits {
-  double max_overlap_ratio = 0.5;  // overlap / smaller radius
+  // Overlap / smaller radius. [choice] 1.0, not physics.md's 0.5: at its default thickness
+  // b = 1 m (3D Hertz on 2D disks, as PFC2D) force chains press the smallest disks of preset D
+  // to 0.44 of their radius at 100 kPa (measured), ~0.9 expected at 300 kPa: large but physical,
+  // reported as max_overlap_ratio. At 1.0 a small disk's centre reaches its neighbour's surface
+  // and the contact geometry is meaningless (docs/NUMERICS.md §2).
+  double max_overlap_ratio = 1.0;
   // A particle moving more than this fraction of the smallest radius in one step means the
   // contact dynamics are no longer resolved: in a stable run the figure is ~1e-4.
   double max_step_displacement_ratio = 0.1;

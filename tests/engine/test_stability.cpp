@@ -100,16 +100,17 @@ TEST_CASE("blown-up states stop the run with the quantity named") {
   WorldConfig c;
   c.domain_lo = {-0.01, -0.01};
   c.domain_hi = {0.01, 0.01};
-  SUBCASE("overlap beyond half the smaller radius") {
+  SUBCASE("overlap beyond the smaller radius") {
     World w(c, Material{});
     w.add_particle({0.0, 0.0}, 1e-3);
-    w.add_particle({1.2e-3, 0.0}, 0.5e-3);  // overlap 0.3 mm = 0.6 of the smaller radius
+    w.add_particle({0.9e-3, 0.0}, 0.5e-3);  // overlap 0.6 mm = 1.2 of the smaller radius
     try {
       w.step();
       FAIL("no exception");
     } catch (const NumericalInstability& e) {
       CHECK(e.quantity() == "overlap_ratio");
-      CHECK(e.value() == doctest::Approx(0.6));
+      CHECK(e.value() == doctest::Approx(1.2));
+      CHECK(e.limit() == 1.0);
     }
   }
   SUBCASE("a non-finite velocity") {
