@@ -96,6 +96,18 @@ constexpr PresetRow kPresets[] = {
     {"I", 3.0, 0.5, 25},  {"J", 1.1, 0.5, 25},  {"K", 3.0, 0.5, 15},
 };
 
+// The analysis switches (physics.md §8): an analysis switched off is not computed at all.
+struct BoolField {
+  const char* pointer;
+  bool AnalysisSpec::*member;
+};
+constexpr BoolField kBoolFields[] = {
+    {"/analysis/window", &AnalysisSpec::window},
+    {"/analysis/anisotropy", &AnalysisSpec::anisotropy},
+    {"/analysis/strain_field", &AnalysisSpec::strain_field},
+    {"/analysis/bands", &AnalysisSpec::bands},
+};
+
 std::string describe(const json& v) {
   std::string s = v.dump();
   return s.size() > 60 ? s.substr(0, 57) + "..." : s;
@@ -227,20 +239,10 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
         }
         continue;
       }
-      if (fptr == "/analysis/window") {
-        set_bool(v, fptr, spec.analysis.window, errors);
-        continue;
-      }
-      if (fptr == "/analysis/anisotropy") {
-        set_bool(v, fptr, spec.analysis.anisotropy, errors);
-        continue;
-      }
-      if (fptr == "/analysis/strain_field") {
-        set_bool(v, fptr, spec.analysis.strain_field, errors);
-        continue;
-      }
-      if (fptr == "/analysis/bands") {
-        set_bool(v, fptr, spec.analysis.bands, errors);
+      if (const auto b = std::find_if(std::begin(kBoolFields), std::end(kBoolFields),
+                                      [&](const BoolField& x) { return fptr == x.pointer; });
+          b != std::end(kBoolFields)) {
+        set_bool(v, fptr, spec.analysis.*(b->member), errors);
         continue;
       }
       // Numeric fields are read below, in table order; here only unknown names are caught.
@@ -329,10 +331,7 @@ json to_json(const JobSpec& s) {
   j["test"]["shear_velocity_mm_per_min"] =
       s.test.shear_velocity_mm_per_min ? json(*s.test.shear_velocity_mm_per_min) : json(nullptr);
   j["analysis"]["snapshots_mm"] = s.analysis.snapshots_mm;
-  j["analysis"]["window"] = s.analysis.window;
-  j["analysis"]["anisotropy"] = s.analysis.anisotropy;
-  j["analysis"]["strain_field"] = s.analysis.strain_field;
-  j["analysis"]["bands"] = s.analysis.bands;
+  for (const BoolField& b : kBoolFields) j[json::json_pointer(b.pointer)] = s.analysis.*(b.member);
   return j;
 }
 
