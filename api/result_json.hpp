@@ -16,6 +16,9 @@ struct JobResult {
   std::vector<BoundaryPoint> curves;
   BoundaryParameters boundary;
   nlohmann::json parameters;  // physics.md §7 `parameters`, each name as listed there
+  nlohmann::json bands;       // null when not computed
+  nlohmann::json fields;      // null when not computed
+  nlohmann::json columns;     // null when not computed
 };
 
 JobResult analyse(const JobSpec& spec, const DirectShearResult& run);

@@ -11,10 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "api/job_runner.hpp"
 #include "api/job_spec.hpp"
-#include "api/result_json.hpp"
-#include "engine/direct_shear.hpp"
-#include "engine/errors.hpp"
 
 namespace shearbox {
 
@@ -162,44 +160,27 @@ int run_command(int argc, char** argv) {
   RunControl control;
   control.cancel = &g_cancel;
   control.on_progress = [&](const Progress& p) { bar(p); };
-  std::optional<DirectShearResult> run;
+  std::optional<JobOutput> output;
   try {
-    run = run_direct_shear(to_setup(spec), control);
-  } catch (const NumericalInstability& e) {
-    return problem(1, {{"type", "/problems/numerical-instability"},
-                       {"title", "The simulation became numerically unstable"},
-                       {"status", 500},
-                       {"detail", e.what()},
-                       {"quantity", e.quantity()},
-                       {"value", e.value()},
-                       {"limit", e.limit()},
-                       {"step", e.step()}});
-  } catch (const StageLimitExceeded& e) {
-    return problem(1, {{"type", "/problems/stage-limit"},
-                       {"title", "A stage of the test did not finish"},
-                       {"status", 500},
-                       {"detail", e.what()}});
+    output = run_job(spec, control);
+  } catch (const JobFailed& e) {
+    return problem(1, e.problem());
   }
-  if (!run) {
+  if (!output) {
     std::fputs("\ncancelled\n", stderr);
     return 130;
   }
-  const JobResult result = analyse(spec, *run);
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
-  json doc = {{"spec", to_json(spec)},
-              {"parameters", result.parameters},
-              {"parameter_units", parameter_units()},
-              {"curves", curves_json(result.curves)}};
-  std::ofstream(out_dir + "/result.json") << doc.dump(2) << "\n";
+  std::ofstream(out_dir + "/result.json") << result_document(spec, *output).dump(2) << "\n";
   std::ofstream csv(out_dir + "/curves.csv");
-  write_curves_csv(csv, result.curves);
+  csv << output->curves_csv;
   if (!csv)
     return problem(1, {{"type", "/problems/io"},
                        {"title", "Cannot write results"},
                        {"status", 500},
                        {"detail", "writing " + out_dir + "/curves.csv"}});
-  const json& p = result.parameters;
+  const json& p = output->parameters;
   std::printf(
       "peak phi_ds %.1f deg at %.2f mm, critical phi_ds %s, peak psi %.1f deg; "
       "%zu particles, porosity %.3f; %.0f s\nresults in %s/\n",
@@ -207,8 +188,8 @@ int run_command(int argc, char** argv) {
       p["critical_phi_ds_deg"].is_null()
           ? "not reached"
           : (std::to_string(p["critical_phi_ds_deg"].get<double>()).substr(0, 4) + " deg").c_str(),
-      p["peak_psi_deg"].get<double>(), run->specimen.particle_count, run->specimen.porosity,
-      run->wall_time, out_dir.c_str());
+      p["peak_psi_deg"].get<double>(), p["particle_count"].get<std::size_t>(),
+      p["porosity"].get<double>(), p["wall_time_s"].get<double>(), out_dir.c_str());
   return 0;
 }
 

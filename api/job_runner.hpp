@@ -1,0 +1,48 @@
+// The one path from a validated job spec to its stored result, shared by `shearbox run` and the
+// service's workers (api.md: "the server and the command line share one code path").
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "api/job_spec.hpp"
+#include "engine/run_control.hpp"
+
+namespace shearbox {
+
+// Everything a finished job stores and serves. Sections of analyses that were switched off in
+// the spec are null.
+struct JobOutput {
+  nlohmann::json parameters;       // physics.md §7 names -> values
+  nlohmann::json parameter_units;  // name -> unit
+  nlohmann::json curves;           // {"columns": {name: [..]}, "units": {name: unit}}
+  std::string curves_csv;          // the same curves, header row with units in the names
+  nlohmann::json bands;            // shear band results (issue 4), null when not computed
+  nlohmann::json fields;           // array of strain-field snapshots, null when not computed
+  nlohmann::json columns;          // array of marked-column profiles per snapshot
+};
+
+// A run that ended without a result: an RFC 9457 problem document saying why (numerical
+// instability with quantity/value/limit/step, a stage that did not finish, an invalid setup).
+class JobFailed : public std::runtime_error {
+ public:
+  explicit JobFailed(nlohmann::json problem);
+  const nlohmann::json& problem() const { return problem_; }
+
+ private:
+  nlohmann::json problem_;
+};
+
+// Runs the job. `threads_override` > 0 replaces numerics.threads (the service's
+// --threads-per-job). Returns nothing when cancelled through `control.cancel`; throws JobFailed
+// when the run fails. Reports the stage "analysing" through control.on_progress at the end.
+std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
+                                 int threads_override = 0);
+
+// {"spec", "parameters", "parameter_units", "curves", "bands", "fields", "columns"}: result.json.
+nlohmann::json result_document(const JobSpec& spec, const JobOutput& output);
+
+}  // namespace shearbox
