@@ -1,3 +1,10 @@
-add_library(shearbox_analysis STATIC boundary.cpp)
+add_library(shearbox_analysis STATIC
+  bands.cpp
+  boundary.cpp
+  dilatancy.cpp
+  fabric.cpp
+  strain_grid.cpp
+  window_series.cpp
+  window_stress.cpp)
 target_include_directories(shearbox_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(shearbox_analysis PUBLIC shearbox_engine PRIVATE shearbox_flags)
+target_link_libraries(shearbox_analysis PUBLIC shearbox_engine Eigen3::Eigen PRIVATE shearbox_flags)

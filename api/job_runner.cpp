@@ -1,5 +1,7 @@
 #include "job_runner.hpp"
 
+#include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "api/result_json.hpp"
@@ -10,6 +12,11 @@ namespace shearbox {
 
 using json = nlohmann::json;
 
+std::size_t increment_half_records(double record_interval_mm) {
+  // physics.md §4's +-0.25 mm for the boundary psi, in records; at least one.
+  return static_cast<std::size_t>(std::max(1.0, std::round(0.25 / record_interval_mm)));
+}
+
 JobFailed::JobFailed(json problem)
     : std::runtime_error(problem.value("detail", std::string("the run failed"))),
       problem_(std::move(problem)) {}
@@ -18,9 +25,24 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
                                  int threads_override) {
   DirectShearSetup setup = to_setup(spec);
   if (threads_override > 0) setup.threads = threads_override;
+  // The window measurements ride along with the run only when the spec asks for them.
+  std::unique_ptr<WindowRecorder> window;
+  const AnalysisSpec& an = spec.analysis;
+  if (an.window || an.anisotropy) {
+    WindowOptions o;
+    o.box_length = setup.box_length;
+    o.window_height = an.window_height_mm * 1e-3;
+    o.thickness = setup.thickness;
+    o.grid_dx = an.grid_dx_mm * 1e-3;
+    o.grid_dy = an.grid_dy_mm * 1e-3;
+    o.stress_and_strain = an.window;
+    o.anisotropy = an.anisotropy;
+    o.increment_half_records = increment_half_records(spec.test.record_interval_mm);
+    window = std::make_unique<WindowRecorder>(o);
+  }
   std::optional<DirectShearResult> run;
   try {
-    run = run_direct_shear(setup, control);
+    run = run_direct_shear(setup, control, window.get());
   } catch (const NumericalInstability& e) {
     throw JobFailed({{"type", "/problems/numerical-instability"},
                      {"title", "The simulation became numerically unstable"},
@@ -43,15 +65,16 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
   }
   if (!run) return std::nullopt;
   if (control.on_progress) control.on_progress({"analysing", 0.0, run->steps, 0.0});
-  const JobResult result = analyse(spec, *run);
+  if (window) window->finish();
+  const JobResult result = analyse(spec, *run, window.get());
   JobOutput out;
   out.parameters = result.parameters;
   out.parameter_units = parameter_units();
-  out.curves = curves_json(result.curves);
+  out.curves = curves_json(result.table);
   std::ostringstream csv;
-  write_curves_csv(csv, result.curves);
+  write_curves_csv(csv, result.table);
   out.curves_csv = csv.str();
-  out.bands = result.bands;
+  out.bands = result.bands_doc;
   out.fields = result.fields;
   out.columns = result.columns;
   if (control.on_progress) control.on_progress({"analysing", 1.0, run->steps, 0.0});

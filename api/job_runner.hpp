@@ -42,6 +42,9 @@ class JobFailed : public std::runtime_error {
 std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
                                  int threads_override = 0);
 
+// Records on each side of a record over which its window strain increment is taken.
+std::size_t increment_half_records(double record_interval_mm);
+
 // {"spec", "parameters", "parameter_units", "curves", "bands", "fields", "columns"}: result.json.
 nlohmann::json result_document(const JobSpec& spec, const JobOutput& output);
 

@@ -6,27 +6,43 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/bands.hpp"
 #include "analysis/boundary.hpp"
+#include "analysis/window_series.hpp"
 #include "api/job_spec.hpp"
 #include "engine/direct_shear.hpp"
 
 namespace shearbox {
 
+// The curves as named columns with units (physics.md §7 order); NaN marks a value that is
+// undefined at a record (e.g. a dilation angle where the increment has no shear).
+struct CurveColumn {
+  std::string name, unit;
+  std::vector<double> values;
+};
+using CurveTable = std::vector<CurveColumn>;
+
 struct JobResult {
   std::vector<BoundaryPoint> curves;
+  CurveTable table;                  // boundary columns, then window and fabric columns if on
+  std::vector<WindowRecord> window;  // empty when the window analyses are off
+  std::vector<BandSnapshot> bands;   // per snapshot, when analysis.bands
   BoundaryParameters boundary;
   nlohmann::json parameters;  // physics.md §7 `parameters`, each name as listed there
-  nlohmann::json bands;       // null when not computed
+  nlohmann::json bands_doc;   // the /bands document; null when not computed
   nlohmann::json fields;      // null when not computed
   nlohmann::json columns;     // null when not computed
 };
 
-JobResult analyse(const JobSpec& spec, const DirectShearResult& run);
+// `window` holds the window measurements of the run when the spec asked for them (else null).
+JobResult analyse(const JobSpec& spec, const DirectShearResult& run,
+                  const WindowRecorder* window = nullptr);
 
 // {"columns": {name: [values...]}, "units": {name: unit}} in physics.md §7 column order.
-nlohmann::json curves_json(const std::vector<BoundaryPoint>& curves);
-// CSV with a header row naming each column and its unit, e.g. `displacement_mm`.
-void write_curves_csv(std::ostream& out, const std::vector<BoundaryPoint>& curves);
+nlohmann::json curves_json(const CurveTable& table);
+// CSV with a header row naming each column and its unit, e.g. `displacement_mm`; undefined
+// values are empty cells.
+void write_curves_csv(std::ostream& out, const CurveTable& table);
 // Units of the parameters (name -> unit), for the API's parameter documents.
 const nlohmann::json& parameter_units();
 

@@ -5,3 +5,7 @@ target_link_libraries(engine_throughput PRIVATE shearbox_engine shearbox_flags)
 add_executable(timestep_heating timestep_heating.cpp)
 target_link_libraries(timestep_heating PRIVATE shearbox_engine shearbox_flags)
 target_include_directories(timestep_heating PRIVATE ${PROJECT_SOURCE_DIR})
+
+# Window peak stress ratio against window height (paper Fig. 6b) and the issue-4 acceptance run.
+add_executable(window_height window_height.cpp)
+target_link_libraries(window_height PRIVATE shearbox_api shearbox_flags)

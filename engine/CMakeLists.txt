@@ -1,4 +1,5 @@
 add_library(shearbox_engine STATIC
+  contact_samples.cpp
   direct_shear.cpp
   errors.cpp
   run_control.cpp

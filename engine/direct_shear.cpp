@@ -159,7 +159,8 @@ std::size_t direct_shear_particle_count(const DirectShearSetup& s) {
 }
 
 std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
-                                                  const RunControl& control) {
+                                                  const RunControl& control,
+                                                  ShearObserver* observer) {
   if (!(s.shear_velocity > 0.0)) throw InvalidSetup("shear_velocity must be > 0");
   const auto t_start = std::chrono::steady_clock::now();
   Material consolidation = s.material;
@@ -262,7 +263,9 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
                          b[kPlaten].position.y - platen_y0, b[kPlaten].angle - platen_a0,
                          sums.z / n});
     sums = {};
+    if (observer) observer->on_record(world, r.records.size() - 1, r.records.back().displacement);
   };
+  if (observer) observer->on_shear_start(w);
   std::vector<double> snaps = s.snapshots;
   std::sort(snaps.begin(), snaps.end());
   std::size_t next_snap = 0;

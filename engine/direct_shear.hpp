@@ -48,8 +48,8 @@ struct DirectShearSetup {
   double equilibrium_unbalanced_ratio = 1e-3;
   std::int64_t equilibrium_hold_steps = 500;
   std::int64_t max_consolidation_steps = 3'000'000;
-  double servo_gain = 0.5;              // alpha of physics.md §3.2
-  double servo_integral_steps = 50.0;   // integral time constant of the platen servo (steps)
+  double servo_gain = 0.5;             // alpha of physics.md §3.2
+  double servo_integral_steps = 50.0;  // integral time constant of the platen servo (steps)
 };
 
 // One record of the shearing stage (physics.md §4): forces on the bodies, platen motion.
@@ -94,10 +94,23 @@ struct DirectShearResult {
   double particle_steps_per_s = 0.0;  // shearing stage
 };
 
+// What measurements inside the sample (analysis/) see of the shearing stage: the world at each
+// record, after the record's boundary values were taken. The engine knows nothing of what they
+// compute; a run without an observer does no such work.
+class ShearObserver {
+ public:
+  virtual ~ShearObserver() = default;
+  // Once, at the start of shearing: the reference configuration (the world at u = 0).
+  virtual void on_shear_start(const World& world) = 0;
+  // At every record k (the k-th element of DirectShearResult::records), shear displacement u (m).
+  virtual void on_record(const World& world, std::size_t k, double u) = 0;
+};
+
 // Runs the whole test. Returns nothing when cancelled; throws NumericalInstability or
 // StageLimitExceeded when the run fails.
 std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& setup,
-                                                  const RunControl& control);
+                                                  const RunControl& control,
+                                                  ShearObserver* observer = nullptr);
 
 // Number of particles the setup generates (for limits checked before a run).
 std::size_t direct_shear_particle_count(const DirectShearSetup& setup);

@@ -70,9 +70,20 @@ struct StepStats {
   double max_overlap_ratio = 0.0;  // largest overlap / smaller radius
   std::int64_t pair_contacts = 0;
   std::int64_t wall_contacts = 0;
-  double normal_force_sum = 0.0;   // sum of Fn over all contacts (unit: N)
-  double kinetic_energy = 0.0;  // translational + rotational (unit: J)
-  double max_speed = 0.0;       // (unit: m/s)
+  double normal_force_sum = 0.0;  // sum of Fn over all contacts (unit: N)
+  double kinetic_energy = 0.0;    // translational + rotational (unit: J)
+  double max_speed = 0.0;         // (unit: m/s)
+};
+
+// One contact at the current state, for measurements (analysis/): geometry and force. The force
+// on particle i is -fn n + ft t with t = (-n.y, n.x); the partner feels the opposite.
+struct ContactSample {
+  std::uint32_t i;  // particle
+  std::int32_t j;   // partner particle, or -1 - b for a contact with wall body b
+  Vec2 point;       // contact point, mid-way through the overlap (unit: m)
+  Vec2 normal;      // unit normal from i towards the partner
+  Vec2 branch;      // i's centre to the partner's centre, or to the contact point for a wall (m)
+  double fn, ft;    // (unit: N)
 };
 
 class World {
@@ -117,6 +128,9 @@ class World {
   // Read access for analysis and tests: the lists and their contact history.
   const ContactList& pair_list() const { return pairs_; }
   const ContactList& wall_list() const { return wall_pairs_; }
+  // The contacts at the current positions and velocities with the tangential springs of the last
+  // step (contact_samples.cpp); `out` is cleared first. Costs one contact pass; call it at records.
+  void contact_samples(std::vector<ContactSample>& out) const;
 
  private:
   struct ThreadScratch;

@@ -19,7 +19,13 @@ shearbox_test(engine_tests
   engine/test_stability.cpp
   engine/test_run_control.cpp)
 
-shearbox_test(api_tests api/test_job_spec.cpp)
+shearbox_test(api_tests api/test_job_spec.cpp api/test_analysis_switches.cpp)
+shearbox_test(analysis_tests
+  analysis/test_window_stress.cpp
+  analysis/test_strain.cpp
+  analysis/test_dilatancy.cpp
+  analysis/test_fabric.cpp
+  analysis/test_bands.cpp)
 # The scene cases share one simulated test run, so ctest runs this binary whole (one process)
 # instead of one process per case, which would repeat the run for each.
 add_executable(scene_tests scene/test_direct_shear.cpp ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
