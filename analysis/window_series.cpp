@@ -4,6 +4,23 @@
 
 namespace shearbox {
 
+namespace {
+// Adds the lifetime of the guard to `total` (unit: s).
+class BusyTimer {
+ public:
+  explicit BusyTimer(double& total) : total_(total), t0_(std::chrono::steady_clock::now()) {}
+  ~BusyTimer() {
+    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+  BusyTimer(const BusyTimer&) = delete;
+  BusyTimer& operator=(const BusyTimer&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point t0_;
+};
+}  // namespace
+
 GridSpec specimen_grid(const std::vector<double>& x, const std::vector<double>& y,
                        const std::vector<double>& radius, double box_length, double dx, double dy) {
   double y_lo = 1e300, y_hi = -1e300;
@@ -17,6 +34,7 @@ GridSpec specimen_grid(const std::vector<double>& x, const std::vector<double>& 
 }
 
 void WindowRecorder::on_shear_start(const World& world) {
+  const BusyTimer timer(busy_);
   const Particles& p = world.particles();
   if (options_.stress_and_strain) {
     const GridSpec g =
@@ -32,6 +50,7 @@ const WindowRecorder::Frame* WindowRecorder::frame(std::size_t k) const {
 }
 
 void WindowRecorder::on_record(const World& world, std::size_t k, double u) {
+  const BusyTimer timer(busy_);
   WindowRecord rec;
   rec.displacement = u;
   const Window window = shear_window(options_.box_length, options_.window_height, u);
@@ -54,6 +73,7 @@ void WindowRecorder::on_record(const World& world, std::size_t k, double u) {
 }
 
 void WindowRecorder::finish() {
+  const BusyTimer timer(busy_);
   if (!grid_) return;
   while (next_centre_ < count_) assign_increment(next_centre_++);
 }

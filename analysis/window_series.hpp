@@ -2,6 +2,7 @@
 // a ShearObserver the job runner hands to the engine when the spec asks for them.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <deque>
 #include <memory>
@@ -50,6 +51,8 @@ class WindowRecorder final : public ShearObserver {
   void finish();
   const std::vector<WindowRecord>& records() const { return records_; }
   const WindowOptions& options() const { return options_; }
+  // Wall time spent in this observer (unit: s): the cost of the window analyses during the run.
+  double busy_seconds() const { return busy_; }
 
  private:
   struct Frame {
@@ -67,6 +70,7 @@ class WindowRecorder final : public ShearObserver {
   std::vector<ContactSample> contacts_;  // scratch, reused between records
   std::size_t next_centre_ = 0;
   std::size_t count_ = 0;
+  double busy_ = 0.0;
 };
 
 // Several observers on one run (e.g. several window heights in a benchmark).

@@ -1,6 +1,7 @@
 #include "result_json.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -93,6 +94,7 @@ const json& parameter_units() {
       {"band_thickness_d50", ""},
       {"band_curvature_per_mm", "1/mm"},
       {"band_onset_mm", "mm"},
+      {"analysis_time_s", "s"},
   };
   return units;
 }
@@ -304,6 +306,7 @@ json columns_json(const DirectShearResult& run, const ShearSnapshot& snap) {
 }  // namespace
 
 JobResult analyse(const JobSpec& spec, const DirectShearResult& run, const WindowRecorder* window) {
+  const auto t0 = std::chrono::steady_clock::now();
   JobResult r;
   const DirectShearSetup setup = to_setup(spec);
   r.curves = boundary_curves(run.records, setup.box_length, setup.thickness);
@@ -391,6 +394,10 @@ JobResult analyse(const JobSpec& spec, const DirectShearResult& run, const Windo
     for (const ShearSnapshot& snap : run.snapshots) cols.push_back(columns_json(run, snap));
     r.columns = std::move(cols);
   }
+  // Cost of the analyses: the observer's time during the run plus this post-run pass (the
+  // engine's own time is wall_time_s minus the observer's share).
+  const double post = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  p["analysis_time_s"] = post + (window ? window->busy_seconds() : 0.0);
   return r;
 }
 
