@@ -95,6 +95,7 @@ const json& parameter_units() {
       {"band_curvature_per_mm", "1/mm"},
       {"band_onset_mm", "mm"},
       {"analysis_time_s", "s"},
+      {"energy_balance_error", ""},
   };
   return units;
 }
@@ -115,6 +116,34 @@ void add_boundary_columns(const std::vector<BoundaryPoint>& curves, CurveTable& 
     for (const BoundaryPoint& p : curves) col.values.push_back(p.*(c.member));
     t.push_back(std::move(col));
   }
+}
+
+// Energy terms of the shearing stage per record (physics.md §6), each counted from the first
+// record like the balance (engine/direct_shear.cpp): work in = stored + dissipated + residual.
+void add_energy_columns(const std::vector<ShearRecord>& records, double e0, CurveTable& t) {
+  if (records.empty()) return;
+  const ShearRecord& r0 = records.front();
+  auto column = [&](const char* name, auto value) {
+    CurveColumn col{name, "J", {}};
+    for (const ShearRecord& q : records) col.values.push_back(value(q));
+    t.push_back(std::move(col));
+  };
+  column("boundary_work_J",
+         [&](const ShearRecord& q) { return q.boundary_work - r0.boundary_work; });
+  column("kinetic_energy_J", [](const ShearRecord& q) { return q.kinetic_energy; });
+  column("elastic_energy_J", [](const ShearRecord& q) { return q.elastic_energy; });
+  column("normal_dissipation_J",
+         [&](const ShearRecord& q) { return q.normal_dissipation - r0.normal_dissipation; });
+  column("tangential_dissipation_J", [&](const ShearRecord& q) {
+    return q.tangential_dissipation - r0.tangential_dissipation;
+  });
+  column("rolling_dissipation_J",
+         [&](const ShearRecord& q) { return q.rolling_dissipation - r0.rolling_dissipation; });
+  column("energy_residual_J", [&](const ShearRecord& q) {
+    const double d = q.normal_dissipation + q.tangential_dissipation + q.rolling_dissipation -
+                     r0.normal_dissipation - r0.tangential_dissipation - r0.rolling_dissipation;
+    return (q.boundary_work - r0.boundary_work) - (q.kinetic_energy + q.elastic_energy - e0 + d);
+  });
 }
 
 void add_window_columns(const std::vector<WindowRecord>& w, bool stress, bool fabric,
@@ -335,6 +364,7 @@ JobResult analyse(const JobSpec& spec, const DirectShearResult& run, const Windo
   p["shear_velocity_mm_per_min"] = shear_velocity_for(spec) * 1e3 * 60.0;
   p["quasi_static_mismatch"] = b.quasi_static_mismatch;
   p["max_overlap_ratio"] = run.max_overlap_ratio;
+  p["energy_balance_error"] = run.energy_balance_error;
   p["time_step_s"] = run.time_step;
   p["steps"] = run.steps;
   p["wall_time_s"] = run.wall_time;
@@ -342,6 +372,7 @@ JobResult analyse(const JobSpec& spec, const DirectShearResult& run, const Windo
 
   const AnalysisSpec& an = spec.analysis;
   add_boundary_columns(r.curves, r.table);
+  add_energy_columns(run.records, run.initial_energy, r.table);
   if (window && window->records().size() == r.curves.size()) {
     r.window = window->records();
     add_window_columns(r.window, an.window, an.anisotropy, r.table);

@@ -71,4 +71,23 @@ inline double rolling_moment(const ContactCoefficients& c, double r_star, double
   return cap_spring_dashpot(mr_spring, dashpot, c.rolling_friction * r_star * fn);
 }
 
+// Energy bookkeeping of one contact over one step (docs/NUMERICS.md §4): the energy the contact
+// took from the bodies minus the change of what its springs store (at this step's stiffness) is
+// what it dissipated. Normal: the bodies lose -fn vn dt and the Hertz spring gains -fn_el vn dt,
+// so the dashpot (or the no-tension clamp) took (fn_el - fn) vn dt.
+inline double normal_dissipation(double fn_el, double fn, double vn, double dt) {
+  return (fn_el - fn) * vn * dt;
+}
+// Tangential (dashpot and Coulomb slip): the bodies lose ft vt dt (force ft on the first body
+// along t, vt the second's velocity relative to the first); the spring went from s_old to s_new.
+inline double tangential_dissipation(double ft, double vt, double s_old, double s_new, double kt,
+                                     double dt) {
+  return ft * vt * dt - (s_new * s_new - s_old * s_old) / (2.0 * kt);
+}
+// Rolling: moment m on the first body, w_rel = omega_first - omega_second; spring m_old -> m_new.
+inline double rolling_dissipation(double m, double w_rel, double m_old, double m_new, double kr,
+                                  double dt) {
+  return -m * w_rel * dt - (m_new * m_new - m_old * m_old) / (2.0 * kr);
+}
+
 }  // namespace shearbox

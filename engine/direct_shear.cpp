@@ -259,13 +259,17 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
   auto record = [&](const World& world) {
     const auto& b = world.walls().bodies();
     const double n = static_cast<double>(std::max<std::int64_t>(1, sums.n));
+    const EnergyTally& e = world.energy();
     r.records.push_back({displacement(world), sums.fx_upper / n, sums.fx_lower / n, sums.fy / n,
                          b[kPlaten].position.y - platen_y0, b[kPlaten].angle - platen_a0,
-                         sums.z / n});
+                         sums.z / n, e.boundary_work, world.kinetic_energy(),
+                         world.elastic_energy(), e.normal_dissipation, e.tangential_dissipation,
+                         e.rolling_dissipation});
     sums = {};
     if (observer) observer->on_record(world, r.records.size() - 1, r.records.back().displacement);
   };
   if (observer) observer->on_shear_start(w);
+  w.set_energy_tracking(true);
   std::vector<double> snaps = s.snapshots;
   std::sort(snaps.begin(), snaps.end());
   std::size_t next_snap = 0;
@@ -297,6 +301,21 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
   if (run_stage(w, shear, control) == RunOutcome::cancelled) return std::nullopt;
   if (r.records.empty() || r.records.back().displacement < displacement(w) - 1e-12) record(w);
 
+  // Energy balance over the shearing stage, from the first record (after the first shear step:
+  // the friction switch may rebuild the contact lists, so the state energies are taken once they
+  // exist): the largest residual of any record against the work the walls did in the stage.
+  const ShearRecord& r0 = r.records.front();
+  auto dissipated = [](const ShearRecord& q) {
+    return q.normal_dissipation + q.tangential_dissipation + q.rolling_dissipation;
+  };
+  r.initial_energy = r0.kinetic_energy + r0.elastic_energy;
+  const double work = r.records.back().boundary_work - r0.boundary_work;
+  for (const ShearRecord& q : r.records) {
+    const double residual =
+        (q.boundary_work - r0.boundary_work) -
+        (q.kinetic_energy + q.elastic_energy - r.initial_energy + dissipated(q) - dissipated(r0));
+    r.energy_balance_error = std::max(r.energy_balance_error, std::abs(residual) / std::abs(work));
+  }
   r.steps = w.step_count();
   r.shear_steps = w.step_count() - before_shear;
   r.time_step = w.dt();

@@ -62,6 +62,10 @@ struct ShearRecord {
   double vertical_displacement;  // platen rise since the start of shearing, + = dilation (m)
   double platen_rotation;        // since the start of shearing, counter-clockwise (unit: rad)
   double coordination_number;
+  // Energy accounts of the shearing stage up to this record (unit: J), docs/NUMERICS.md §4:
+  // boundary_work = (kinetic + elastic) + dissipation, each counted from the first record.
+  double boundary_work = 0.0, kinetic_energy = 0.0, elastic_energy = 0.0;
+  double normal_dissipation = 0.0, tangential_dissipation = 0.0, rolling_dissipation = 0.0;
 };
 
 // Particle state at a requested displacement, with the marked columns (physics.md §3 step 3).
@@ -88,8 +92,12 @@ struct DirectShearResult {
   std::vector<double> x0, y0, theta0, radius;
   std::int64_t steps = 0;  // all stages
   std::int64_t shear_steps = 0;
-  double time_step = 0.0;             // during shearing (unit: s)
-  double max_overlap_ratio = 0.0;     // largest seen during shearing
+  double time_step = 0.0;          // during shearing (unit: s)
+  double max_overlap_ratio = 0.0;  // largest seen during shearing
+  // Kinetic + elastic energy at the first record (unit: J), the zero of the records' balance.
+  double initial_energy = 0.0;
+  // Largest |energy residual| over the records relative to the final boundary work.
+  double energy_balance_error = 0.0;
   double wall_time = 0.0;             // (unit: s)
   double particle_steps_per_s = 0.0;  // shearing stage
 };

@@ -22,6 +22,7 @@ struct alignas(64) World::ThreadScratch {
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
   std::int64_t pair_contacts = 0, wall_contacts = 0;
   double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
+  double d_normal = 0.0, d_tangential = 0.0, d_rolling = 0.0;  // this step, when tracking
 };
 
 World::World(const WorldConfig& config, const Material& material)
@@ -209,6 +210,19 @@ void World::step() {
       bodies[b].contacts += ts.body[b].contacts;
     }
   }
+  if (energy_on_) {
+    // Work the walls do on the particles this step: minus the particles' load on each body
+    // times the body's motion over the step (velocity, spin about its reference point).
+    for (const WallBody& body : bodies)
+      energy_.boundary_work -= (body.force.x * body.velocity.x + body.force.y * body.velocity.y +
+                                body.moment * body.omega) *
+                               dt_;
+    for (const ThreadScratch& ts : scratch_) {
+      energy_.normal_dissipation += ts.d_normal;
+      energy_.tangential_dissipation += ts.d_tangential;
+      energy_.rolling_dissipation += ts.d_rolling;
+    }
+  }
   wall_moved_ += walls_.advance(dt_);
 
   time_ += dt_;
@@ -226,16 +240,27 @@ void World::forces(int t) {
     std::fill(particles_.fy.begin(), particles_.fy.end(), 0.0);
     std::fill(particles_.torque.begin(), particles_.torque.end(), 0.0);
   }
+  s.d_normal = s.d_tangential = s.d_rolling = 0.0;
+  // Rolling and energy tracking are compile-time switches of the contact loops: off means the
+  // code is not there (physics.md §2.4: no cost when rolling is off).
   if (rolling_) {
-    pair_forces<true>(t);
-    wall_forces<true>(t);
+    if (energy_on_) {
+      pair_forces<true, true>(t);
+      wall_forces<true, true>(t);
+    } else {
+      pair_forces<true, false>(t);
+      wall_forces<true, false>(t);
+    }
+  } else if (energy_on_) {
+    pair_forces<false, true>(t);
+    wall_forces<false, true>(t);
   } else {
-    pair_forces<false>(t);
-    wall_forces<false>(t);
+    pair_forces<false, false>(t);
+    wall_forces<false, false>(t);
   }
 }
 
-template <bool Rolling>
+template <bool Rolling, bool Energy>
 void World::pair_forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
@@ -256,6 +281,7 @@ void World::pair_forces(int t) {
   const ContactCoefficients c = pair_coef_;
   const double dt = dt_;
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
+  double d_normal = 0.0, d_tangential = 0.0, d_rolling = 0.0;
   std::int64_t contacts = 0;
 
   const std::uint32_t end = row_begin_[static_cast<std::size_t>(t) + 1];
@@ -282,7 +308,12 @@ void World::pair_forces(int t) {
       kin.m_star = mi * mj / (mi + mj);
       kin.vn = dvx * nx + dvy * ny;
       kin.vt = -dvx * ny + dvy * nx - (wi * ai + w[j] * aj);
+      const double s_old = ft[k];
       const ContactForce f = hertz_mindlin(c, kin, dt, ft[k]);
+      if constexpr (Energy) {
+        d_normal += normal_dissipation((2.0 / 3.0) * f.kn * delta, f.fn, kin.vn, dt);
+        d_tangential += tangential_dissipation(f.ft, kin.vt, s_old, ft[k], f.kt, dt);
+      }
       // Force on i: -fn n + ft t, with t = (-ny, nx); j gets the opposite. Both torques are
       // a * ft (lever arm a n on i and -a n on j, force +-ft t).
       const double fxk = -f.fn * nx - f.ft * ny, fyk = -f.fn * ny + f.ft * nx;
@@ -295,8 +326,12 @@ void World::pair_forces(int t) {
       if constexpr (Rolling) {
         // I_r: disks rolling about their contact point, I + m r^2 = 1.5 m r^2 (Ai et al. 2011).
         const double i_roll = 1.0 / (1.0 / (1.5 * mi * ri * ri) + 1.0 / (1.5 * mj * rj * rj));
+        const double m_old = mr[k];
         const double mroll =
             rolling_moment(c, kin.r_star, f.kt, f.fn, i_roll, wi - w[j], dt, mr[k]);
+        if constexpr (Energy)
+          d_rolling += rolling_dissipation(mroll, wi - w[j], m_old, mr[k],
+                                           f.kt * kin.r_star * kin.r_star, dt);
         tqi += mroll;
         tq[j] -= mroll;
       }
@@ -313,9 +348,14 @@ void World::pair_forces(int t) {
   s.overlap_max = std::max(s.overlap_max, overlap_max);
   s.pair_contacts += contacts;
   s.fn_sum += fn_sum;
+  if constexpr (Energy) {
+    s.d_normal += d_normal;
+    s.d_tangential += d_tangential;
+    s.d_rolling += d_rolling;
+  }
 }
 
-template <bool Rolling>
+template <bool Rolling, bool Energy>
 void World::wall_forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
@@ -383,12 +423,21 @@ void World::wall_forces(int t) {
       kin.m_star = p.mass[i];
       kin.vn = dvx * nx + dvy * ny;
       kin.vt = -dvx * ny + dvy * nx - p.omega[i] * ai;
+      const double s_old = list.ft[k];
       const ContactForce f = hertz_mindlin(c, kin, dt, list.ft[k]);
+      if constexpr (Energy) {
+        s.d_normal += normal_dissipation((2.0 / 3.0) * f.kn * delta, f.fn, kin.vn, dt);
+        s.d_tangential += tangential_dissipation(f.ft, kin.vt, s_old, list.ft[k], f.kt, dt);
+      }
       const double fxk = -f.fn * nx - f.ft * ny, fyk = -f.fn * ny + f.ft * nx;
       double mroll = 0.0;
       if constexpr (Rolling) {
         const double i_roll = 1.5 * p.mass[i] * ri * ri;
+        const double m_old = list.mr[k];
         mroll = rolling_moment(c, ri, f.kt, f.fn, i_roll, p.omega[i] - body.omega, dt, list.mr[k]);
+        if constexpr (Energy)
+          s.d_rolling += rolling_dissipation(mroll, p.omega[i] - body.omega, m_old, list.mr[k],
+                                             f.kt * ri * ri, dt);
       }
       fx[i] += fxk;
       fy[i] += fyk;
@@ -464,6 +513,51 @@ void World::integrate(int t) {
   s.kinetic = kinetic;
   s.speed2_max = speed2_max;
   s.drift2_max = drift2_max;
+}
+
+double World::kinetic_energy() const {
+  const Particles& p = particles_;
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.inv_mass[i] == 0.0) continue;  // fixed particles do not move
+    const double r = p.radius[i];
+    e += 0.5 * p.mass[i] *
+         (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + 0.5 * r * r * p.omega[i] * p.omega[i]);
+  }
+  return e;
+}
+
+double World::elastic_energy() const {
+  // Hertz: U = (8/15) E* sqrt(R*) delta^(5/2) = (2/5) fn_el delta; Mindlin spring s^2 / (2 kt);
+  // rolling spring m^2 / (2 kr), kr = kt R*^2 (physics.md §2.1, §2.4).
+  if (stale_) return 0.0;
+  const Particles& p = particles_;
+  double e = 0.0;
+  auto add = [&](const ContactCoefficients& c, double r_star, double delta, double s, double m) {
+    const double a = std::sqrt(r_star * delta), kn = c.kn_coef * a, kt = c.kt_coef * a;
+    e += 0.4 * (2.0 / 3.0) * kn * delta * delta + s * s / (2.0 * kt);
+    if (rolling_) e += m * m / (2.0 * kt * r_star * r_star);
+  };
+  for (std::uint32_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
+      const std::uint32_t j = pairs_.other[k];
+      const double rs = p.radius[i] + p.radius[j];
+      const double d = std::hypot(p.x[j] - p.x[i], p.y[j] - p.y[i]);
+      if (d >= rs) continue;
+      add(pair_coef_, p.radius[i] * p.radius[j] / rs, rs - d, pairs_.ft[k],
+          rolling_ ? pairs_.mr[k] : 0.0);
+    }
+  const std::vector<WallFeature>& features = walls_.features();
+  for (std::uint32_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t k = wall_pairs_.start[i]; k < wall_pairs_.start[i + 1]; ++k) {
+      const FeatureContact g = closest_on_feature(
+          features, static_cast<std::int32_t>(wall_pairs_.other[k]), p.x[i], p.y[i]);
+      const double ri = p.radius[i], dist = std::hypot(g.dx, g.dy);
+      if (!g.owns || dist >= ri) continue;
+      add(wall_coef_, ri, ri - dist, wall_pairs_.touching[k] ? wall_pairs_.ft[k] : 0.0,
+          rolling_ && wall_pairs_.touching[k] ? wall_pairs_.mr[k] : 0.0);
+    }
+  return e;
 }
 
 }  // namespace shearbox

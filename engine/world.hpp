@@ -86,6 +86,20 @@ struct ContactSample {
   double fn, ft;    // (unit: N)
 };
 
+// Energy accounts since tracking was switched on (unit: J): the work the walls did on the
+// particles and what the contacts dissipated. With the kinetic and elastic energy of the state,
+// boundary_work = delta(kinetic + elastic) + dissipation, up to the integrator's error
+// (docs/NUMERICS.md §4). Local damping and gravity are not accounted: the shear stage has none.
+struct EnergyTally {
+  double boundary_work = 0.0;
+  double normal_dissipation = 0.0;      // normal dashpots and the no-tension clamp
+  double tangential_dissipation = 0.0;  // tangential dashpots and Coulomb slip
+  double rolling_dissipation = 0.0;     // rolling dashpots and rolling slip
+  double dissipation() const {
+    return normal_dissipation + tangential_dissipation + rolling_dissipation;
+  }
+};
+
 class World {
  public:
   World(const WorldConfig& config, const Material& material);
@@ -131,14 +145,20 @@ class World {
   // The contacts at the current positions and velocities with the tangential springs of the last
   // step (contact_samples.cpp); `out` is cleared first. Costs one contact pass; call it at records.
   void contact_samples(std::vector<ContactSample>& out) const;
+  // Energy accounting (a compile-time branch of the contact loops: no cost while off).
+  void set_energy_tracking(bool on) { energy_on_ = on; }
+  const EnergyTally& energy() const { return energy_; }
+  // State energies now (unit: J): translational + rotational; Hertz + tangential + rolling springs.
+  double kinetic_energy() const;
+  double elastic_energy() const;
 
  private:
   struct ThreadScratch;
   void prepare();  // (re)build the lists, derived constants and thread partition
   void forces(int t);
-  template <bool Rolling>
+  template <bool Rolling, bool Energy>
   void pair_forces(int t);
-  template <bool Rolling>
+  template <bool Rolling, bool Energy>
   void wall_forces(int t);
   void integrate(int t);
   double stiffness_floor() const;
@@ -157,6 +177,8 @@ class World {
 
   bool stale_ = true;
   bool rolling_ = false;
+  bool energy_on_ = false;
+  EnergyTally energy_;
   double skin_ = 0.0;
   double r_min_ = 0.0, m_min_ = 0.0, r_max_ = 0.0;
   std::vector<double> x_built_, y_built_;  // positions at the last list build

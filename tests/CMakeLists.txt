@@ -17,7 +17,8 @@ shearbox_test(engine_tests
   engine/test_walls.cpp
   engine/test_neighbor_search.cpp
   engine/test_stability.cpp
-  engine/test_run_control.cpp)
+  engine/test_run_control.cpp
+  engine/test_energy.cpp)
 
 shearbox_test(api_tests api/test_job_spec.cpp api/test_analysis_switches.cpp)
 shearbox_test(analysis_tests

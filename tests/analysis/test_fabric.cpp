@@ -34,14 +34,14 @@ TEST_CASE("anisotropy coefficients are recovered from sampled contacts") {
   // exact functions of theta, so only the bin width (10 deg) smooths them: cos 2x over a bin
   // averages to sinc(10 deg) = 0.995 of the peak.
   CHECK(r.contacts == static_cast<std::size_t>(n));
-  CHECK(r.a == doctest::Approx(a).epsilon(0.03));
-  CHECK(r.a_n == doctest::Approx(an).epsilon(0.01));
-  CHECK(r.a_s == doctest::Approx(as).epsilon(0.01));
-  CHECK(r.a_w == doctest::Approx(aw).epsilon(0.05));
-  CHECK(deg(r.theta_a) == doctest::Approx(40.0).epsilon(0.03));
-  CHECK(deg(r.theta_n) == doctest::Approx(35.0).epsilon(0.01));
-  CHECK(deg(r.theta_s) == doctest::Approx(50.0).epsilon(0.01));
-  CHECK(r.l0 == doctest::Approx(l0).epsilon(1e-12));
+  CHECK(r.a == doctest::Approx(a).scale(0.0).epsilon(0.03));
+  CHECK(r.a_n == doctest::Approx(an).scale(0.0).epsilon(0.01));
+  CHECK(r.a_s == doctest::Approx(as).scale(0.0).epsilon(0.01));
+  CHECK(r.a_w == doctest::Approx(aw).scale(0.0).epsilon(0.05));
+  CHECK(deg(r.theta_a) == doctest::Approx(40.0).scale(0.0).epsilon(0.03));
+  CHECK(deg(r.theta_n) == doctest::Approx(35.0).scale(0.0).epsilon(0.01));
+  CHECK(deg(r.theta_s) == doctest::Approx(50.0).scale(0.0).epsilon(0.01));
+  CHECK(r.l0 == doctest::Approx(l0).scale(0.0).epsilon(1e-9));  // rounding of a 2e5-term sum
   // The direct average (eq. 1) of the sample against the exact integral of the distributions,
   // sigma = m_v l0 int E(theta) (fn n + fs t) (x) n dtheta (fs on the partner along t), by
   // quadrature: they agree to the sampling error. The rebuilt stress against eqs. 4-6 evaluated

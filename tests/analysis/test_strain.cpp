@@ -131,7 +131,7 @@ TEST_CASE("simple shear of a real packing: the window mean recovers the imposed 
     const Sym2 e = window_mean_small_strain(g, h, ux, uy, window, &n);
     CHECK(n > 200);
     const double bound = 0.5 * gamma * 0.525e-3 / 10e-3 * 2.0;
-    CHECK(e.xy == doctest::Approx(-0.5 * gamma).epsilon(bound / (0.5 * gamma)));
+    CHECK(std::abs(e.xy + 0.5 * gamma) <= bound);
     CHECK(std::abs(e.xx) <= bound);
     CHECK(std::abs(e.yy) <= bound);
   }

@@ -98,10 +98,11 @@ TEST_CASE("shear speed from the inertial number, and back") {
   const JobSpec s = parse_job_spec(json::object());
   // I = (v / 10 d50) d50 sqrt(rho / sigma) => v = 10 I sqrt(sigma / rho) = 0.0614 m/s at defaults.
   CHECK(shear_velocity_for(s) == doctest::Approx(10 * 1e-3 * std::sqrt(100e3 / 2650.0)));
-  CHECK(inertial_number_of(s) == doctest::Approx(1e-3));
+  CHECK(inertial_number_of(s) == doctest::Approx(1e-3).scale(0.0));
   const JobSpec v = parse_job_spec({{"test", {{"shear_velocity_mm_per_min", 3000.0}}}});
   CHECK(shear_velocity_for(v) == doctest::Approx(3.0 / 60.0));
-  CHECK(inertial_number_of(v) == doctest::Approx(3.0 / 60.0 / 10.0 * std::sqrt(2650.0 / 100e3)));
+  CHECK(inertial_number_of(v) ==
+        doctest::Approx(3.0 / 60.0 / 10.0 * std::sqrt(2650.0 / 100e3)).scale(0.0));
   // The laboratory's 1 mm/min would take ~10^13 particle-steps: refused with the limit named.
   CHECK(names(errors_of({{"test", {{"shear_velocity_mm_per_min", 1.0}}}}), "/test",
               "particle-steps"));

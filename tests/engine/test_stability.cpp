@@ -88,7 +88,7 @@ TEST_CASE("a step forced far above the stable bound stops with numerical_instabi
     } catch (const NumericalInstability& e) {
       threw = true;
       CHECK(e.quantity() == "time_step_s");
-      CHECK(e.value() == doctest::Approx(factor * dt_auto));
+      CHECK(e.value() == doctest::Approx(factor * dt_auto).scale(0.0));
       CHECK(e.value() > e.limit());
       CHECK(e.step() == 0);  // caught before any state was advanced with it
     }

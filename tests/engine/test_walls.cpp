@@ -126,7 +126,7 @@ TEST_CASE("moving and rotating wall bodies: velocity at the contact point and lo
     CHECK(rel_err(b.stiffness_sum, kn) < 1e-12);
     // Moment about the centre: the contact point sits at (x, ~0), so M = x Fy - y Fx.
     CHECK(rel_err(b.moment, side * arm * b.force.y) < 1e-3);
-    CHECK(b.angle == doctest::Approx(omega * 1e-8));
+    CHECK(b.angle == doctest::Approx(omega * 1e-8).scale(0.0));
   }
 }
 

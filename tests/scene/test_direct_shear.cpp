@@ -80,7 +80,7 @@ TEST_CASE("forces on the upper and lower box balance; the mismatch is small at I
   }
   CHECK(diff / upper == doctest::Approx(a.boundary.quasi_static_mismatch).epsilon(1e-9));
   CHECK(a.boundary.quasi_static_mismatch < 0.05);
-  CHECK(a.parameters["inertial_number"].get<double>() == doctest::Approx(1e-3));
+  CHECK(a.parameters["inertial_number"].get<double>() == doctest::Approx(1e-3).scale(0.0));
 }
 
 TEST_CASE("no particle leaves the box or passes the gap between the halves") {
@@ -125,7 +125,8 @@ TEST_CASE("the curves are consistent with the parameters") {
   }
   // Records every 0.05 mm.
   for (std::size_t k = 2; k < c.size(); ++k)
-    CHECK(c[k].displacement_mm - c[k - 1].displacement_mm == doctest::Approx(0.05).epsilon(0.05));
+    CHECK(c[k].displacement_mm - c[k - 1].displacement_mm ==
+          doctest::Approx(0.05).scale(0.0).epsilon(0.05));
 }
 
 TEST_CASE("a lower consolidation friction gives a denser specimen") {
@@ -154,4 +155,22 @@ TEST_CASE("a cancelled run stops and returns nothing") {
     if (p.stage == "consolidating") cancel = true;
   };
   CHECK_FALSE(run_direct_shear(to_setup(small_spec(0.5)), control).has_value());
+}
+
+TEST_CASE("the energy balance of the shearing stage closes within 1 % at the defaults") {
+  // Work the walls did = change of kinetic + elastic energy + what the contacts dissipated
+  // (docs/NUMERICS.md §4); the residual is reported as energy_balance_error.
+  const Run& r = shared_run();
+  const auto& rec = r.result.records;
+  const double work = rec.back().boundary_work - rec.front().boundary_work;
+  CHECK(work > 0.0);  // shearing a loaded box takes work
+  CHECK(rec.back().tangential_dissipation > rec.front().tangential_dissipation);
+  CHECK(r.result.energy_balance_error >= 0.0);
+  CHECK(r.result.energy_balance_error < 0.01);
+  CHECK(r.analysed.parameters["energy_balance_error"].get<double>() ==
+        r.result.energy_balance_error);
+  // Most of the work is dissipated, not stored: the packing stays near equilibrium.
+  const double stored =
+      rec.back().kinetic_energy + rec.back().elastic_energy - r.result.initial_energy;
+  CHECK(std::abs(stored) < 0.5 * work);
 }
