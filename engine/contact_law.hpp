@@ -71,7 +71,7 @@ inline double rolling_moment(const ContactCoefficients& c, double r_star, double
   return cap_spring_dashpot(mr_spring, dashpot, c.rolling_friction * r_star * fn);
 }
 
-// Energy bookkeeping of one contact over one step (docs/NUMERICS.md §4): the energy the contact
+// Energy bookkeeping of one contact over one step (docs/NUMERICS.md §8): the energy the contact
 // took from the bodies minus the change of what its springs store (at this step's stiffness) is
 // what it dissipated. Normal: the bodies lose -fn vn dt and the Hertz spring gains -fn_el vn dt,
 // so the dashpot (or the no-tension clamp) took (fn_el - fn) vn dt.

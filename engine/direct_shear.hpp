@@ -62,7 +62,7 @@ struct ShearRecord {
   double vertical_displacement;  // platen rise since the start of shearing, + = dilation (m)
   double platen_rotation;        // since the start of shearing, counter-clockwise (unit: rad)
   double coordination_number;
-  // Energy accounts of the shearing stage up to this record (unit: J), docs/NUMERICS.md §4:
+  // Energy accounts of the shearing stage up to this record (unit: J), docs/NUMERICS.md §8:
   // boundary_work = (kinetic + elastic) + dissipation, each counted from the first record.
   double boundary_work = 0.0, kinetic_energy = 0.0, elastic_energy = 0.0;
   double normal_dissipation = 0.0, tangential_dissipation = 0.0, rolling_dissipation = 0.0;

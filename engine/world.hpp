@@ -89,7 +89,7 @@ struct ContactSample {
 // Energy accounts since tracking was switched on (unit: J): the work the walls did on the
 // particles and what the contacts dissipated. With the kinetic and elastic energy of the state,
 // boundary_work = delta(kinetic + elastic) + dissipation, up to the integrator's error
-// (docs/NUMERICS.md §4). Local damping and gravity are not accounted: the shear stage has none.
+// (docs/NUMERICS.md §8). Local damping and gravity are not accounted: the shear stage has none.
 struct EnergyTally {
   double boundary_work = 0.0;
   double normal_dissipation = 0.0;      // normal dashpots and the no-tension clamp

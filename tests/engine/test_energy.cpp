@@ -1,4 +1,4 @@
-// Energy accounts of the contact law (docs/NUMERICS.md §4): what an impact loses is what the
+// Energy accounts of the contact law (docs/NUMERICS.md §8): what an impact loses is what the
 // dashpots and friction dissipated, and a wall that pushes does the work that goes in.
 #include <doctest/doctest.h>
 

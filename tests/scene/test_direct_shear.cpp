@@ -159,7 +159,7 @@ TEST_CASE("a cancelled run stops and returns nothing") {
 
 TEST_CASE("the energy balance of the shearing stage closes within 1 % at the defaults") {
   // Work the walls did = change of kinetic + elastic energy + what the contacts dissipated
-  // (docs/NUMERICS.md §4); the residual is reported as energy_balance_error.
+  // (docs/NUMERICS.md §8); the residual is reported as energy_balance_error.
   const Run& r = shared_run();
   const auto& rec = r.result.records;
   const double work = rec.back().boundary_work - rec.front().boundary_work;
