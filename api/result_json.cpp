@@ -96,6 +96,7 @@ const json& parameter_units() {
       {"band_onset_mm", "mm"},
       {"analysis_time_s", "s"},
       {"energy_balance_error", ""},
+      {"quasi_static", ""},
   };
   return units;
 }
@@ -120,7 +121,7 @@ void add_boundary_columns(const std::vector<BoundaryPoint>& curves, CurveTable& 
 
 // Energy terms of the shearing stage per record (physics.md §6), each counted from the first
 // record like the balance (engine/direct_shear.cpp): work in = stored + dissipated + residual.
-void add_energy_columns(const std::vector<ShearRecord>& records, double e0, CurveTable& t) {
+void add_energy_columns(const std::vector<ShearRecord>& records, CurveTable& t) {
   if (records.empty()) return;
   const ShearRecord& r0 = records.front();
   auto column = [&](const char* name, auto value) {
@@ -139,11 +140,7 @@ void add_energy_columns(const std::vector<ShearRecord>& records, double e0, Curv
   });
   column("rolling_dissipation_J",
          [&](const ShearRecord& q) { return q.rolling_dissipation - r0.rolling_dissipation; });
-  column("energy_residual_J", [&](const ShearRecord& q) {
-    const double d = q.normal_dissipation + q.tangential_dissipation + q.rolling_dissipation -
-                     r0.normal_dissipation - r0.tangential_dissipation - r0.rolling_dissipation;
-    return (q.boundary_work - r0.boundary_work) - (q.kinetic_energy + q.elastic_energy - e0 + d);
-  });
+  column("energy_residual_J", [&](const ShearRecord& q) { return energy_residual(r0, q); });
 }
 
 void add_window_columns(const std::vector<WindowRecord>& w, bool stress, bool fabric,
@@ -363,6 +360,9 @@ JobResult analyse(const JobSpec& spec, const DirectShearResult& run, const Windo
   p["inertial_number"] = inertial_number_of(spec);
   p["shear_velocity_mm_per_min"] = shear_velocity_for(spec) * 1e3 * 60.0;
   p["quasi_static_mismatch"] = b.quasi_static_mismatch;
+  // [choice] Quasi-static when the upper and lower box forces agree to 5 % (physics.md §3.1):
+  // the criterion for the default inertial number; above it the curves carry inertia.
+  p["quasi_static"] = b.quasi_static_mismatch < 0.05;
   p["max_overlap_ratio"] = run.max_overlap_ratio;
   p["energy_balance_error"] = run.energy_balance_error;
   p["time_step_s"] = run.time_step;
@@ -372,7 +372,7 @@ JobResult analyse(const JobSpec& spec, const DirectShearResult& run, const Windo
 
   const AnalysisSpec& an = spec.analysis;
   add_boundary_columns(r.curves, r.table);
-  add_energy_columns(run.records, run.initial_energy, r.table);
+  add_energy_columns(run.records, r.table);
   if (window && window->records().size() == r.curves.size()) {
     r.window = window->records();
     add_window_columns(r.window, an.window, an.anisotropy, r.table);

@@ -9,3 +9,7 @@ target_include_directories(timestep_heating PRIVATE ${PROJECT_SOURCE_DIR})
 # Window peak stress ratio against window height (paper Fig. 6b) and the issue-4 acceptance run.
 add_executable(window_height window_height.cpp)
 target_link_libraries(window_height PRIVATE shearbox_api shearbox_flags)
+
+# The numerical stability suite's long sweeps (docs/STABILITY.md).
+add_executable(stability stability.cpp)
+target_link_libraries(stability PRIVATE shearbox_api shearbox_flags)

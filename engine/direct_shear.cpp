@@ -150,6 +150,15 @@ SpecimenState measure_specimen(const World& w, const DirectShearSetup& s) {
 
 }  // namespace
 
+double energy_residual(const ShearRecord& first, const ShearRecord& q) {
+  auto dissipated = [](const ShearRecord& x) {
+    return x.normal_dissipation + x.tangential_dissipation + x.rolling_dissipation;
+  };
+  return (q.boundary_work - first.boundary_work) -
+         (q.kinetic_energy + q.elastic_energy - first.kinetic_energy - first.elastic_energy +
+          dissipated(q) - dissipated(first));
+}
+
 std::size_t direct_shear_particle_count(const DirectShearSetup& s) {
   const Sizes d = sizes(s);
   const double mean_area =
@@ -266,7 +275,16 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
                          world.elastic_energy(), e.normal_dissipation, e.tangential_dissipation,
                          e.rolling_dissipation});
     sums = {};
-    if (observer) observer->on_record(world, r.records.size() - 1, r.records.back().displacement);
+    const ShearRecord& first = r.records.front();
+    const ShearRecord& last = r.records.back();
+    const double scale = std::max(std::abs(last.boundary_work - first.boundary_work),
+                                  first.elastic_energy + first.kinetic_energy);
+    const double residual = std::abs(energy_residual(first, last));
+    if (residual > s.max_energy_residual * scale)
+      throw NumericalInstability("energy_balance_error", residual / scale, s.max_energy_residual,
+                                 world.step_count(),
+                                 "energy residual over the work done since shearing began");
+    if (observer) observer->on_record(world, r.records.size() - 1, last.displacement);
   };
   if (observer) observer->on_shear_start(w);
   w.set_energy_tracking(true);

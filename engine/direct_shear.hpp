@@ -50,6 +50,14 @@ struct DirectShearSetup {
   std::int64_t max_consolidation_steps = 3'000'000;
   double servo_gain = 0.5;             // alpha of physics.md §3.2
   double servo_integral_steps = 50.0;  // integral time constant of the platen servo (steps)
+  // [choice] A record whose energy residual exceeds this fraction of the work done so far (or of
+  // the kinetic + elastic energy at the first record, early on) stops the run as numerically
+  // unstable: past the stable step a sheared packing heats without blowing up, friction capping
+  // the forces, and only the energy balance shows it (docs/STABILITY.md: at 1.5x the bound the
+  // residual passes 0.68 within 0.2 mm). The accounting itself is approximate in violent flow
+  // (dashpot power at the step's start velocity): 0.17 measured at I = 0.1 on a 16 x 11 mm box,
+  // below 1 % at the defaults; hence 0.25.
+  double max_energy_residual = 0.25;
 };
 
 // One record of the shearing stage (physics.md §4): forces on the bodies, platen motion.
@@ -67,6 +75,10 @@ struct ShearRecord {
   double boundary_work = 0.0, kinetic_energy = 0.0, elastic_energy = 0.0;
   double normal_dissipation = 0.0, tangential_dissipation = 0.0, rolling_dissipation = 0.0;
 };
+
+// Energy residual of record q counted from the first record (unit: J): work in minus the change
+// of kinetic + elastic energy minus what was dissipated (docs/NUMERICS.md §8).
+double energy_residual(const ShearRecord& first, const ShearRecord& q);
 
 // Particle state at a requested displacement, with the marked columns (physics.md §3 step 3).
 struct ShearSnapshot {

@@ -1,0 +1,137 @@
+// The numerical stability suite's long runs (docs/STABILITY.md):
+//   stability safety   - time-step safety swept past the stable bound on a small preset-D box
+//   stability extreme  - extreme but valid specs: each finishes or fails with a typed error
+//   stability fuzz N   - N random specs within the valid ranges (fixed seeds 1..N)
+// Every case prints one line: outcome, the figures or the typed error, wall time.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "api/job_runner.hpp"
+#include "engine/errors.hpp"
+#include "spec_fuzz.hpp"
+
+using namespace shearbox;
+using json = nlohmann::json;
+
+namespace {
+
+struct Outcome {
+  std::string kind;  // ok, invalid_spec, or the problem type
+  std::string detail;
+  double seconds = 0.0;
+};
+
+Outcome run_case(const json& request, const JobLimits& limits = {}) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Outcome o;
+  try {
+    const JobSpec spec = parse_job_spec(request, limits);
+    const auto out = run_job(spec, RunControl{});
+    const json& p = out->parameters;
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "peak_phi_ds %.1f psi %.1f overlap %.3f mismatch %.3f energy_err %.4f n %d",
+                  p["peak_phi_ds_deg"].get<double>(), p["peak_psi_deg"].get<double>(),
+                  p["max_overlap_ratio"].get<double>(), p["quasi_static_mismatch"].get<double>(),
+                  p["energy_balance_error"].get<double>(), p["particle_count"].get<int>());
+    o = {"ok", buf};
+  } catch (const SpecError& e) {
+    o = {"invalid_spec", e.errors().front().pointer + ": " + e.errors().front().message};
+  } catch (const JobFailed& e) {
+    const json& p = e.problem();
+    std::string d = p.value("quantity", std::string()) + " " +
+                    (p.contains("value") ? std::to_string(p["value"].get<double>()) : "") +
+                    " limit " +
+                    (p.contains("limit") ? std::to_string(p["limit"].get<double>()) : "");
+    o = {p["type"].get<std::string>(), d};
+  }
+  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return o;
+}
+
+void print(const std::string& name, const Outcome& o) {
+  std::printf("%-34s %-34s %6.1f s  %s\n", name.c_str(), o.kind.c_str(), o.seconds,
+              o.detail.c_str());
+  std::fflush(stdout);
+}
+
+json small_d() {
+  return {{"preset", "D"},
+          {"specimen", {{"box_length_mm", 22}, {"box_height_mm", 14}}},
+          {"test", {{"max_displacement_mm", 1.0}}},
+          {"analysis", {{"snapshots_mm", json::array()}}}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string what = argc > 1 ? argv[1] : "all";
+  if (what == "safety" || what == "all") {
+    // Past the request range (<= 1) through the engine's own limit (2) with a raised limit.
+    for (double s : {0.05, 0.1, 0.25, 0.5, 0.75, 1.0, 1.1, 1.25, 1.5, 2.0}) {
+      json r = small_d();
+      r["numerics"]["time_step_safety"] = std::min(s, 1.0);
+      const JobSpec spec = parse_job_spec(r);
+      DirectShearSetup setup = to_setup(spec);
+      setup.time_step_safety = s;
+      const auto t0 = std::chrono::steady_clock::now();
+      Outcome o;
+      try {
+        const auto run = run_direct_shear(setup, RunControl{});
+        double peak = 0.0;
+        for (const ShearRecord& q : run->records)
+          peak = std::max(peak, q.shear_force / q.normal_force);
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "peak_ratio %.4f, dt %.3g s, overlap %.3f, energy_err %.4f, steps %lld", peak,
+                      run->time_step, run->max_overlap_ratio, run->energy_balance_error,
+                      static_cast<long long>(run->steps));
+        o = {"ok", buf};
+      } catch (const NumericalInstability& e) {
+        o = {"numerical_instability", e.what()};
+      } catch (const StageLimitExceeded& e) {
+        o = {"stage_limit", e.what()};
+      }
+      o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      print("safety " + std::to_string(s), o);
+    }
+  }
+  if (what == "extreme" || what == "all") {
+    struct Case {
+      const char* name;
+      json patch;
+    };
+    const std::vector<Case> cases = {
+        {"sigma_n 1 kPa", {{"test", {{"normal_stress_kPa", 1}}}}},
+        {"sigma_n 5 MPa (range max)", {{"test", {{"normal_stress_kPa", 5000}}}}},
+        {"sigma_n 5 MPa, b = d50",
+         {{"test", {{"normal_stress_kPa", 5000}}}, {"specimen", {{"thickness_mm", 0.7}}}}},
+        {"friction 0", {{"material", {{"friction", 0}, {"wall_friction", 0}}}}},
+        {"friction 1", {{"material", {{"friction", 1}, {"wall_friction", 1}}}}},
+        {"size ratio 1.0 (monodisperse)", {{"specimen", {{"dmax_over_dmin", 1.0}}}}},
+        {"size ratio 5", {{"specimen", {{"dmax_over_dmin", 5.0}}}}},
+        {"smallest box (8 largest diameters)",
+         {{"specimen", {{"box_length_mm", 8.4}, {"box_height_mm", 8.4}}},
+          {"test", {{"max_displacement_mm", 0.5}}},
+          {"analysis", {{"window_height_mm", 4.2}}}}},
+        {"inertial number 0.1", {{"test", {{"inertial_number", 0.1}}}}},
+        {"no damping", {{"material", {{"damping_ratio_normal", 0}, {"damping_ratio_shear", 0}}}}},
+        {"soft grains G 1 MPa", {{"material", {{"shear_modulus_GPa", 0.001}}}}},
+    };
+    for (const Case& c : cases) {
+      json r = small_d();
+      r.merge_patch(c.patch);
+      print(c.name, run_case(r));
+    }
+  }
+  if (what == "fuzz" || what == "all") {
+    const int n = argc > 2 ? std::atoi(argv[2]) : 300;
+    for (int k = 1; k <= n; ++k)
+      print("fuzz " + std::to_string(k), run_case(fuzz::random_request(k), fuzz::fuzz_limits()));
+  }
+  return 0;
+}

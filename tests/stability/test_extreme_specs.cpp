@@ -1,0 +1,127 @@
+// The quick part of the numerical stability suite (docs/STABILITY.md): past the stable step a run
+// ends in numerical_instability, never in numbers; extreme but valid specs finish or fail with a
+// typed error; a fixed-seed fuzz of valid specs never crashes or hangs. The long sweeps are
+// bench/stability.
+#include <doctest/doctest.h>
+
+#include "api/job_runner.hpp"
+#include "bench/spec_fuzz.hpp"
+#include "engine/errors.hpp"
+
+using namespace shearbox;
+using json = nlohmann::json;
+
+namespace {
+
+// A 16 x 11 mm box (8 largest diameters is 8.4 mm): ~350 disks, a second per case.
+json small_d(double max_u) {
+  return {{"preset", "D"},
+          {"specimen", {{"box_length_mm", 16}, {"box_height_mm", 11}}},
+          {"test", {{"max_displacement_mm", max_u}}},
+          {"analysis", {{"snapshots_mm", json::array()}}}};
+}
+
+enum class End { ok, invalid_spec, failed };
+
+// Runs a request the way the service does; any other exception escapes and fails the test.
+End run_request(const json& request, json* parameters = nullptr, json* problem = nullptr,
+                const JobLimits& limits = {}) {
+  JobSpec spec;
+  try {
+    spec = parse_job_spec(request, limits);
+  } catch (const SpecError& e) {
+    CHECK_FALSE(e.errors().empty());
+    for (const FieldError& f : e.errors()) CHECK(f.pointer.front() == '/');
+    return End::invalid_spec;
+  }
+  try {
+    const auto out = run_job(spec, RunControl{});
+    REQUIRE(out);
+    if (parameters) *parameters = out->parameters;
+    return End::ok;
+  } catch (const JobFailed& e) {
+    CHECK(e.problem()["type"].get<std::string>().rfind("/problems/", 0) == 0);
+    CHECK(e.problem().contains("detail"));
+    if (problem) *problem = e.problem();
+    return End::failed;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("past the stable step the run ends in numerical_instability, not in numbers") {
+  DirectShearSetup setup = to_setup(parse_job_spec(small_d(0.6)));
+  setup.time_step_safety = 2.0;  // twice the engine's own bound (the request range stops at 1)
+  CHECK_THROWS_AS(run_direct_shear(setup, RunControl{}), NumericalInstability);
+  setup.time_step_safety = 1.0;  // at the bound the energy still balances
+  const auto run = run_direct_shear(setup, RunControl{});
+  REQUIRE(run);
+  CHECK(run->energy_balance_error < 0.01);
+}
+
+TEST_CASE("extreme but valid specs finish or fail with a typed error") {
+  json p, problem;
+  // 1 kPa: finishes, tiny overlaps.
+  json r = small_d(0.2);
+  r["test"]["normal_stress_kPa"] = 1;
+  REQUIRE(run_request(r, &p) == End::ok);
+  CHECK(p["max_overlap_ratio"].get<double>() < 0.05);
+  // 5 MPa at b = 1 m: overlaps pass the radius, a typed failure naming the quantity.
+  r = small_d(0.2);
+  r["test"]["normal_stress_kPa"] = 5000;
+  REQUIRE(run_request(r, nullptr, &problem) == End::failed);
+  CHECK(problem["quantity"] == "overlap_ratio");
+  // ... and at b = d50 it runs.
+  r["specimen"]["thickness_mm"] = 0.7;
+  CHECK(run_request(r, &p) == End::ok);
+  // Friction 0 and 1: the stronger the friction, the stronger the specimen.
+  r = small_d(0.2);
+  r["material"] = {{"friction", 0.0}, {"wall_friction", 0.0}};
+  REQUIRE(run_request(r, &p) == End::ok);
+  const double weak = p["peak_stress_ratio"].get<double>();
+  r["material"] = {{"friction", 1.0}, {"wall_friction", 1.0}};
+  REQUIRE(run_request(r, &p) == End::ok);
+  CHECK(p["peak_stress_ratio"].get<double>() > weak);
+  // Size ratio 1.0 (a monodisperse packing crystallises) and 5.
+  for (double ratio : {1.0, 5.0}) {
+    r = small_d(0.2);
+    r["specimen"]["dmax_over_dmin"] = ratio;
+    CHECK(run_request(r, &p) == End::ok);
+  }
+  // The smallest box the spec allows: 8 largest diameters (D50 0.7 mm, ratio 3).
+  r = small_d(0.2);
+  r["specimen"] = {{"box_length_mm", 8.4}, {"box_height_mm", 8.4}};
+  r["analysis"]["window_height_mm"] = 4.2;
+  CHECK(run_request(r, &p) == End::ok);
+  r["specimen"]["box_height_mm"] = 8.3;
+  CHECK(run_request(r) == End::invalid_spec);
+  // Inertial number 0.1: runs, and says it is not quasi-static.
+  r = small_d(0.2);
+  r["test"]["inertial_number"] = 0.1;
+  REQUIRE(run_request(r, &p) == End::ok);
+  CHECK(p["quasi_static"] == false);
+  CHECK(p["quasi_static_mismatch"].get<double>() > 0.05);
+}
+
+TEST_CASE("a fixed-seed fuzz of valid specs: no crash, no hang, every failure typed") {
+  // Small work limit so every case that runs stays short; bench/stability fuzz runs 300.
+  JobLimits limits = fuzz::fuzz_limits();
+  limits.max_particle_steps = 5e7;
+  int ok = 0, rejected = 0, failed = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    switch (run_request(fuzz::random_request(seed), nullptr, nullptr, limits)) {
+      case End::ok:
+        ++ok;
+        break;
+      case End::invalid_spec:
+        ++rejected;
+        break;
+      case End::failed:
+        ++failed;
+        break;
+    }
+  }
+  CHECK(ok + rejected + failed == 40);
+  MESSAGE("fuzz: ", ok, " ran, ", rejected, " rejected by validation, ", failed, " failed typed");
+  CHECK(ok > 0);  // the fuzz reaches the engine, not only validation
+}
