@@ -306,6 +306,18 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
       errors.push_back({"/specimen", "the specimen would have " + std::to_string(n) +
                                          " particles; the limit is " +
                                          std::to_string(limits.max_particles)});
+    // A specimen pressed so hard that its smallest disks would overlap by more than twice their
+    // radius cannot run (the engine stops at 1.0, docs/NUMERICS.md §2): refuse it here rather
+    // than after minutes of consolidation. [choice] 2.0: the estimate is rough (0.86 estimated
+    // for a measured 0.68 at preset A), so runs near the engine's limit are still tried.
+    const double overlap = estimated_overlap_ratio(spec);
+    if (overlap > 2.0) {
+      std::ostringstream m;
+      m << "the smallest disks would overlap by about " << overlap
+        << " of their radius (the engine's limit is 1.0): lower normal_stress_kPa, raise "
+           "shear_modulus_GPa, or set specimen.thickness_mm nearer d50_mm";
+      errors.push_back({"/test/normal_stress_kPa", m.str()});
+    }
     const double work = estimated_particle_steps(spec);
     if (work > limits.max_particle_steps) {
       std::ostringstream m;
@@ -376,19 +388,34 @@ DirectShearSetup to_setup(const JobSpec& s) {
   return d;
 }
 
-double estimated_particle_steps(const JobSpec& s) {
-  const DirectShearSetup d = to_setup(s);
-  // Stiffest contact: a pair of the smallest disks carrying a force-chain load of 3 sigma d_max b.
+namespace {
+// The stiffest contact of a run: a pair of the smallest disks carrying a force-chain load of
+// 3 sigma d_max b (3D Hertz, physics.md §2.1). At preset D this gives an overlap of 0.41 of the
+// smallest radius (measured largest 0.45) and 0.86 at A (measured 0.68).
+struct StiffestContact {
+  double overlap_ratio, stiffness, mass;
+};
+StiffestContact stiffest_contact(const DirectShearSetup& d) {
   const double d_min = 2.0 * d.d50 / (1.0 + d.dmax_over_dmin), d_max = d_min * d.dmax_over_dmin;
   const double nu = d.material.poisson, g = d.material.shear_modulus;
   const double e_star = 2.0 * g * (1.0 + nu) / (2.0 * (1.0 - nu * nu));
   const double r_star = 0.25 * d_min, force = 3.0 * d.normal_stress * d_max * d.thickness;
   const double delta = std::pow(force / (4.0 / 3.0 * e_star * std::sqrt(r_star)), 2.0 / 3.0);
-  const double k = 2.0 * e_star * std::sqrt(r_star * delta);
-  const double m = d.material.density * std::numbers::pi * 0.25 * d_min * d_min * d.thickness;
+  return {delta / (0.5 * d_min), 2.0 * e_star * std::sqrt(r_star * delta),
+          d.material.density * std::numbers::pi * 0.25 * d_min * d_min * d.thickness};
+}
+}  // namespace
+
+double estimated_overlap_ratio(const JobSpec& s) {
+  return stiffest_contact(to_setup(s)).overlap_ratio;
+}
+
+double estimated_particle_steps(const JobSpec& s) {
+  const DirectShearSetup d = to_setup(s);
+  const StiffestContact c = stiffest_contact(d);
   const double bt = d.material.damping_ratio_shear * std::sqrt(3.0);
-  const double dt =
-      d.time_step_safety * 2.0 * std::sqrt(m / (6.0 * k)) * (std::sqrt(1.0 + bt * bt) - bt);
+  const double dt = d.time_step_safety * 2.0 * std::sqrt(c.mass / (6.0 * c.stiffness)) *
+                    (std::sqrt(1.0 + bt * bt) - bt);
   // Generation and consolidation take of the order of 1e5 steps (measured 0.3-1.5e5).
   const double steps = d.max_displacement / (d.shear_velocity * dt) + 2e5;
   return steps * static_cast<double>(direct_shear_particle_count(d));

@@ -116,6 +116,9 @@ DirectShearSetup to_setup(const JobSpec& spec);
 // and its inverse.
 double shear_velocity_for(const JobSpec& spec);  // m/s
 double inertial_number_of(const JobSpec& spec);
+// Estimated largest overlap / smallest radius of a run (Hertz at a force-chain load), for the
+// submission check that refuses specimens the engine cannot hold.
+double estimated_overlap_ratio(const JobSpec& spec);
 // Estimated engine work (particle-steps) of a run, for the run-time limit.
 double estimated_particle_steps(const JobSpec& spec);
 

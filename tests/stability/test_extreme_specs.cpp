@@ -60,17 +60,29 @@ TEST_CASE("past the stable step the run ends in numerical_instability, not in nu
 }
 
 TEST_CASE("extreme but valid specs finish or fail with a typed error") {
-  json p, problem;
+  json p;
   // 1 kPa: finishes, tiny overlaps.
   json r = small_d(0.2);
   r["test"]["normal_stress_kPa"] = 1;
   REQUIRE(run_request(r, &p) == End::ok);
   CHECK(p["max_overlap_ratio"].get<double>() < 0.05);
-  // 5 MPa at b = 1 m: overlaps pass the radius, a typed failure naming the quantity.
+  // 5 MPa at b = 1 m: the smallest disks would overlap by ~5.6 radii; refused at submission.
   r = small_d(0.2);
   r["test"]["normal_stress_kPa"] = 5000;
-  REQUIRE(run_request(r, nullptr, &problem) == End::failed);
-  CHECK(problem["quantity"] == "overlap_ratio");
+  CHECK(estimated_overlap_ratio(parse_job_spec(small_d(0.2))) > 0.3);  // preset D: 0.41
+  CHECK(run_request(r) == End::invalid_spec);
+  // 900 kPa passes the check (estimate 1.8) and runs: the estimate errs on the safe side.
+  r["test"]["normal_stress_kPa"] = 900;
+  CHECK(run_request(r, &p) == End::ok);
+  // Past the check, the engine's own limit stops such a specimen with a typed error.
+  DirectShearSetup hard = to_setup(parse_job_spec(small_d(0.2)));
+  hard.normal_stress = 5e6;
+  try {
+    (void)run_direct_shear(hard, RunControl{});
+    FAIL("expected numerical_instability");
+  } catch (const NumericalInstability& e) {
+    CHECK(e.quantity() == "overlap_ratio");
+  }
   // ... and at b = d50 it runs.
   r["specimen"]["thickness_mm"] = 0.7;
   CHECK(run_request(r, &p) == End::ok);
