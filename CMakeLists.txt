@@ -49,9 +49,10 @@ endif()
 add_subdirectory(engine)
 add_subdirectory(analysis)
 add_subdirectory(api)
+add_subdirectory(server)
 
-add_executable(shearbox cli/main.cpp cli/run_command.cpp)
-target_link_libraries(shearbox PRIVATE shearbox_api shearbox_flags)
+add_executable(shearbox cli/main.cpp cli/run_command.cpp cli/serve_command.cpp)
+target_link_libraries(shearbox PRIVATE shearbox_api shearbox_server shearbox_flags)
 target_compile_definitions(shearbox PRIVATE SHEARBOX_VERSION="${PROJECT_VERSION}")
 
 if(SHEARBOX_BUILD_TESTS)

@@ -1,10 +1,11 @@
-// shearbox: one executable, subcommands. `run` (a direct shear test from the command line) arrives
-// with the shear scene, `serve` (the HTTP service) with the service.
+// shearbox: one executable, subcommands: `run` (a direct shear test from the command line) and
+// `serve` (the HTTP service).
 #include <cstdio>
 #include <cstring>
 #include <string_view>
 
 #include "run_command.hpp"
+#include "serve_command.hpp"
 
 namespace {
 
@@ -16,6 +17,7 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  run         run one direct shear test (shearbox run --help)\n"
+    "  serve       run the HTTP service (shearbox serve --help)\n"
     "  version     print the version\n"
     "  help        print this text\n";
 
@@ -28,6 +30,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "run") return shearbox::run_command(argc - 1, argv + 1);
+  if (cmd == "serve") return shearbox::serve_command(argc - 1, argv + 1);
   if (cmd == "version" || cmd == "--version") {
     std::puts("shearbox " SHEARBOX_VERSION);
     return 0;

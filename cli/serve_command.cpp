@@ -1,0 +1,170 @@
+#include "serve_command.hpp"
+
+#include <pthread.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "server/migrations.hpp"
+#include "server/service.hpp"
+
+namespace shearbox {
+
+namespace {
+
+constexpr const char* kServeUsage =
+    "usage: shearbox serve [options]\n"
+    "\n"
+    "Runs the HTTP service (api.md) with an embedded SQLite database until SIGTERM or SIGINT.\n"
+    "Every option has an environment equivalent; the flag wins.\n"
+    "\n"
+    "  --host ADDR            SHEARBOX_HOST            listen address (default 127.0.0.1;\n"
+    "                                                  0.0.0.0 for every interface)\n"
+    "  --port N               SHEARBOX_PORT            TCP port (default 8080; 0: any free)\n"
+    "  --db FILE              SHEARBOX_DB              database file (default shearbox.db;\n"
+    "                                                  created and migrated; local disk only)\n"
+    "  --workers N            SHEARBOX_WORKERS         jobs run at once (default max(1, cores/2))\n"
+    "  --threads-per-job N    SHEARBOX_THREADS_PER_JOB engine threads of each job (default 0:\n"
+    "                                                  the spec's numerics.threads)\n"
+    "  --queue-limit N        SHEARBOX_QUEUE_LIMIT     most jobs waiting; more get 429 (default "
+    "64)\n"
+    "  --token TOKEN          SHEARBOX_TOKEN           require 'Authorization: Bearer TOKEN'\n"
+    "  --http-threads N       SHEARBOX_HTTP_THREADS    HTTP connection threads (default 16)\n"
+    "  --max-body-bytes N     SHEARBOX_MAX_BODY_BYTES  largest request body (default 65536)\n"
+    "  --on-shutdown POLICY   SHEARBOX_ON_SHUTDOWN     requeue (default): running jobs are\n"
+    "                                                  cancelled and queued again for the next\n"
+    "                                                  start; finish: let them finish first\n"
+    "  --log-level LEVEL      SHEARBOX_LOG_LEVEL       trace, debug, info (default), warn, error\n"
+    "  --help                                          this text\n";
+
+struct Option {
+  const char* flag;
+  const char* env;
+};
+constexpr Option kOptions[] = {{"--host", "SHEARBOX_HOST"},
+                               {"--port", "SHEARBOX_PORT"},
+                               {"--db", "SHEARBOX_DB"},
+                               {"--workers", "SHEARBOX_WORKERS"},
+                               {"--threads-per-job", "SHEARBOX_THREADS_PER_JOB"},
+                               {"--queue-limit", "SHEARBOX_QUEUE_LIMIT"},
+                               {"--token", "SHEARBOX_TOKEN"},
+                               {"--http-threads", "SHEARBOX_HTTP_THREADS"},
+                               {"--max-body-bytes", "SHEARBOX_MAX_BODY_BYTES"},
+                               {"--on-shutdown", "SHEARBOX_ON_SHUTDOWN"},
+                               {"--log-level", "SHEARBOX_LOG_LEVEL"}};
+
+long to_int(const std::string& flag, const std::string& v, long lo, long hi) {
+  char* end = nullptr;
+  const long n = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || n < lo || n > hi)
+    throw std::invalid_argument(flag + " must be an integer in [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "], got '" + v + "'");
+  return n;
+}
+
+}  // namespace
+
+int serve_command(int argc, char** argv) {
+  std::map<std::string, std::string> values;
+  for (const Option& o : kOptions)
+    if (const char* e = std::getenv(o.env); e != nullptr) values[o.flag] = e;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kServeUsage, stdout);
+      return 0;
+    }
+    std::string flag = a, value;
+    const auto eq = a.find('=');
+    if (eq != std::string::npos) {
+      flag = a.substr(0, eq);
+      value = a.substr(eq + 1);
+    }
+    bool known = false;
+    for (const Option& o : kOptions) known = known || flag == o.flag;
+    if (!known) {
+      std::fprintf(stderr, "shearbox serve: unknown option '%s'\n\n%s", a.c_str(), kServeUsage);
+      return 2;
+    }
+    if (eq == std::string::npos) {
+      if (k + 1 >= argc) {
+        std::fprintf(stderr, "shearbox serve: %s needs a value\n", flag.c_str());
+        return 2;
+      }
+      value = argv[++k];
+    }
+    values[flag] = value;
+  }
+
+  server::ServiceConfig cfg;
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  cfg.jobs.workers = static_cast<int>(std::max(1u, cores / 2));
+  try {
+    for (const auto& [flag, v] : values) {
+      if (flag == "--host") cfg.host = v;
+      if (flag == "--port") cfg.port = static_cast<int>(to_int(flag, v, 0, 65535));
+      if (flag == "--db") cfg.db_path = v;
+      if (flag == "--workers") cfg.jobs.workers = static_cast<int>(to_int(flag, v, 1, 256));
+      if (flag == "--threads-per-job")
+        cfg.jobs.threads_per_job = static_cast<int>(to_int(flag, v, 0, 256));
+      if (flag == "--queue-limit")
+        cfg.jobs.queue_limit = static_cast<std::size_t>(to_int(flag, v, 0, 100000));
+      if (flag == "--token") cfg.token = v;
+      if (flag == "--http-threads") cfg.http_threads = static_cast<int>(to_int(flag, v, 2, 1024));
+      if (flag == "--max-body-bytes")
+        cfg.max_body_bytes = static_cast<std::size_t>(to_int(flag, v, 1024, 16 << 20));
+      if (flag == "--on-shutdown") {
+        if (v == "requeue")
+          cfg.jobs.shutdown = server::ShutdownPolicy::requeue;
+        else if (v == "finish")
+          cfg.jobs.shutdown = server::ShutdownPolicy::finish;
+        else
+          throw std::invalid_argument("--on-shutdown must be requeue or finish, got '" + v + "'");
+      }
+      if (flag == "--log-level") {
+        const auto level = spdlog::level::from_str(v);
+        if (level == spdlog::level::off && v != "off")
+          throw std::invalid_argument("--log-level: unknown level '" + v + "'");
+        spdlog::set_level(level);
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "shearbox serve: %s\n", e.what());
+    return 2;
+  }
+
+  // Block SIGTERM/SIGINT in every thread (the ones created below inherit the mask); this thread
+  // takes them with sigwait. PID 1 in a container has no default SIGTERM action, so this is what
+  // makes `docker stop` a graceful stop.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  try {
+    server::Service service(cfg);
+    service.start_in_background();
+    int sig = 0;
+    sigwait(&signals, &sig);
+    spdlog::info("signal={} stopping on_shutdown={}", sig == SIGTERM ? "SIGTERM" : "SIGINT",
+                 cfg.jobs.shutdown == server::ShutdownPolicy::requeue ? "requeue" : "finish");
+    service.stop();
+  } catch (const server::SchemaTooNew& e) {
+    spdlog::critical("{}", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    spdlog::critical("cannot serve: {}", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace shearbox

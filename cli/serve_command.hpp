@@ -1,0 +1,6 @@
+// `shearbox serve`: the HTTP service (api.md) until SIGTERM/SIGINT.
+#pragma once
+
+namespace shearbox {
+int serve_command(int argc, char** argv);  // argv[0] is "serve"
+}

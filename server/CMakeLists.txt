@@ -1,0 +1,20 @@
+# The HTTP service: routes, job queue and workers, SQLite storage with embedded migrations.
+set(_migrations_dir ${PROJECT_SOURCE_DIR}/migrations)
+file(GLOB _migration_files CONFIGURE_DEPENDS ${_migrations_dir}/[0-9][0-9][0-9]_*.sql)
+set(_embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_migrations.cpp)
+add_custom_command(
+  OUTPUT ${_embedded}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${_migrations_dir} -DOUT=${_embedded}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_migrations.cmake
+  DEPENDS ${_migration_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_migrations.cmake
+  COMMENT "Embedding migrations/*.sql"
+  VERBATIM)
+
+add_library(shearbox_server STATIC
+  sqlite.cpp migrations.cpp store.cpp text.cpp metrics.cpp job_manager.cpp documents.cpp
+  service.cpp routes.cpp openapi.cpp ${_embedded})
+target_include_directories(shearbox_server PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(shearbox_server
+  PUBLIC shearbox_api PkgConfig::HTTPLIB SQLite::SQLite3 spdlog::spdlog Threads::Threads
+  PRIVATE shearbox_flags)
+target_compile_definitions(shearbox_server PRIVATE SHEARBOX_VERSION="${PROJECT_VERSION}")

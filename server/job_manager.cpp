@@ -1,0 +1,312 @@
+#include "server/job_manager.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <exception>
+
+#include "server/text.hpp"
+
+namespace shearbox::server {
+
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// The stages in run order, with rough shares of a run's wall time for the overall fraction
+// and the eta (measured on preset D at small size: shearing dominates; analysis is short).
+struct StageShare {
+  const char* name;
+  double share;
+};
+constexpr StageShare kStages[] = {
+    {"generating", 0.05}, {"consolidating", 0.30}, {"shearing", 0.60}, {"analysing", 0.05}};
+
+int stage_index(std::string_view stage) {
+  for (int k = 0; k < 4; ++k)
+    if (stage == kStages[k].name) return k;
+  return -1;
+}
+
+double overall_fraction(int index, double fraction) {
+  if (index < 0) return 0.0;
+  double done = 0.0;
+  for (int k = 0; k < index; ++k) done += kStages[k].share;
+  return std::clamp(done + kStages[index].share * std::clamp(fraction, 0.0, 1.0), 0.0, 1.0);
+}
+
+// The key parameters of a succeeded job, shown in its status document.
+json summary_of(const json& parameters) {
+  json s = json::object();
+  for (const char* name : {"peak_phi_ds_deg", "peak_displacement_mm", "peak_shear_stress_kPa",
+                           "peak_stress_ratio", "critical_phi_ds_deg", "critical_state_reached",
+                           "peak_psi_deg", "particle_count", "porosity", "wall_time_s"})
+    if (parameters.is_object() && parameters.contains(name)) s[name] = parameters[name];
+  return s;
+}
+
+double number_or(const json& j, const char* name, double fallback) {
+  if (!j.is_object() || !j.contains(name) || !j[name].is_number()) return fallback;
+  return j[name].get<double>();
+}
+
+}  // namespace
+
+JobManager::JobManager(Store& store, Metrics& metrics, ManagerConfig config)
+    : store_(store), metrics_(metrics), config_(std::move(config)) {
+  if (!config_.runner) config_.runner = run_job;
+  config_.workers = std::max(1, config_.workers);
+}
+
+JobManager::~JobManager() { shutdown(); }
+
+void JobManager::start(const std::vector<std::string>& queued_ids) {
+  {
+    std::lock_guard lock(mutex_);
+    for (const std::string& id : queued_ids) {
+      queue_.push_back(id);
+      live_[id].status = "queued";
+    }
+  }
+  for (int k = 0; k < config_.workers; ++k) threads_.emplace_back([this] { work(); });
+}
+
+JobManager::SubmitResult JobManager::submit(JobRow& row) {
+  std::lock_guard admission(admission_);
+  if (row.idempotency_key) {
+    if (std::optional<JobRow> old = store_.find_by_idempotency_key(*row.idempotency_key)) {
+      const bool same = old->body_hash == row.body_hash && old->request_json == row.request_json;
+      row = *old;
+      return same ? SubmitResult::replayed : SubmitResult::conflict;
+    }
+  }
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) return SubmitResult::stopping;
+    if (queue_.size() >= config_.queue_limit) return SubmitResult::full;
+  }
+  store_.insert(row);  // committed (synchronous=FULL) before the caller answers 201
+  {
+    std::lock_guard lock(mutex_);
+    queue_.push_back(row.id);
+    live_[row.id].status = "queued";
+  }
+  work_cv_.notify_one();
+  spdlog::info("job job_id={} transition=submitted->queued preset={} label=\"{}\"", row.id,
+               row.preset.value_or("-"), row.label);
+  return SubmitResult::created;
+}
+
+JobManager::CancelResult JobManager::cancel(const std::string& id) {
+  std::unique_lock lock(mutex_);
+  const auto it = live_.find(id);
+  if (it == live_.end()) {
+    lock.unlock();
+    return store_.get(id) ? CancelResult::finished : CancelResult::not_found;
+  }
+  if (it->second.status == "queued") {
+    queue_.erase(std::remove(queue_.begin(), queue_.end(), id), queue_.end());
+    // Still under the lock, so no worker can take the job between the two steps.
+    store_.mark_cancelled(id, now_rfc3339());
+    live_.erase(it);
+    lock.unlock();
+    changed_cv_.notify_all();
+    spdlog::info("job job_id={} transition=queued->cancelled", id);
+    return CancelResult::cancelled;
+  }
+  it->second.cancel_requested = true;
+  if (const auto f = cancel_flags_.find(id); f != cancel_flags_.end()) f->second->store(true);
+  spdlog::info("job job_id={} cancel_requested=true", id);
+  return CancelResult::cancelling;
+}
+
+std::optional<LiveJob> JobManager::live(const std::string& id) const {
+  std::lock_guard lock(mutex_);
+  const auto it = live_.find(id);
+  if (it == live_.end()) return std::nullopt;
+  return it->second;
+}
+
+void JobManager::wait_for_change(const std::string& id, const std::string& status,
+                                 const std::string& stage, Clock::time_point deadline) const {
+  std::unique_lock lock(mutex_);
+  changed_cv_.wait_until(lock, deadline, [&] {
+    if (stopping_) return true;
+    const auto it = live_.find(id);
+    return it == live_.end() || it->second.status != status || it->second.stage != stage;
+  });
+}
+
+std::size_t JobManager::queue_depth() const {
+  std::lock_guard lock(mutex_);
+  return queue_.size();
+}
+
+int JobManager::running() const {
+  std::lock_guard lock(mutex_);
+  return static_cast<int>(cancel_flags_.size());
+}
+
+void JobManager::shutdown() {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_ && threads_.empty()) return;
+    stopping_ = true;
+    if (config_.shutdown == ShutdownPolicy::requeue)
+      for (auto& [id, flag] : cancel_flags_) flag->store(true);
+  }
+  work_cv_.notify_all();
+  changed_cv_.notify_all();
+  for (std::thread& t : threads_) t.join();
+  threads_.clear();
+}
+
+void JobManager::work() {
+  ++alive_;
+  for (;;) {
+    std::string id;
+    auto cancel = std::make_shared<std::atomic<bool>>(false);
+    {
+      std::unique_lock lock(mutex_);
+      work_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) break;
+      id = queue_.front();
+      queue_.pop_front();
+      live_[id].status = "running";
+      cancel_flags_[id] = cancel;
+    }
+    changed_cv_.notify_all();
+    try {
+      run_one(id, cancel);
+    } catch (const std::exception& e) {
+      // Only the database can throw here (a disk error); the job stays as the database has it
+      // and a restart finds it.
+      spdlog::error("job job_id={} worker_error=\"{}\"", id, e.what());
+    }
+    {
+      std::lock_guard lock(mutex_);
+      live_.erase(id);
+      cancel_flags_.erase(id);
+    }
+    changed_cv_.notify_all();
+  }
+  --alive_;
+}
+
+void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomic<bool>>& cancel) {
+  const std::optional<JobRow> row = store_.get(id);
+  if (!row || !store_.mark_running(id, now_rfc3339())) return;  // deleted or cancelled meanwhile
+  spdlog::info("job job_id={} transition=queued->running attempt={}", id, row->attempt);
+  const Clock::time_point t0 = Clock::now();
+
+  JobSpec spec;
+  try {
+    spec = parse_job_spec(json::parse(row->request_json), config_.limits);
+  } catch (const std::exception& e) {
+    // A stored request that no longer validates (e.g. limits lowered since it was accepted).
+    const json problem = {{"type", "/problems/invalid-stored-spec"},
+                          {"title", "The stored job spec is no longer valid"},
+                          {"status", 500},
+                          {"detail", e.what()}};
+    store_.finish_failed(id, problem.dump(), now_rfc3339());
+    spdlog::warn("job job_id={} transition=running->failed reason=invalid_stored_spec", id);
+    return;
+  }
+
+  Clock::time_point last_write = t0 - std::chrono::hours(1);
+  int last_written_stage = -2;
+  RunControl control;
+  control.cancel = cancel.get();
+  control.on_progress = [&](const Progress& p) {
+    const int index = stage_index(p.stage);
+    const double overall = overall_fraction(index, p.fraction);
+    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::optional<double> eta;
+    if (overall >= 0.02) eta = elapsed * (1.0 - overall) / overall;
+    double disp = 0.0;
+    if (index == 2) disp = p.fraction * spec.test.max_displacement_mm;
+    if (index > 2) disp = spec.test.max_displacement_mm;
+    bool stage_changed = false;
+    {
+      std::lock_guard lock(mutex_);
+      LiveJob& live = live_[id];
+      stage_changed = live.stage != p.stage;
+      live.stage = std::string(p.stage);
+      live.stage_index = index;
+      live.fraction = p.fraction;
+      live.displacement_mm = disp;
+      live.overall_fraction = overall;
+      live.eta_s = eta;
+    }
+    if (stage_changed) changed_cv_.notify_all();
+    const Clock::time_point now = Clock::now();
+    if (index != last_written_stage ||
+        now - last_write >= std::chrono::duration<double>(config_.progress_interval_s)) {
+      try {
+        store_.update_progress(id, std::string(p.stage), p.fraction, disp, eta, now_rfc3339());
+      } catch (const std::exception& e) {
+        // Progress rows are a convenience; a busy or full disk must not stop the run.
+        spdlog::warn("job job_id={} progress_write_failed=\"{}\"", id, e.what());
+      }
+      last_write = now;
+      last_written_stage = index;
+    }
+  };
+
+  std::optional<JobOutput> out;
+  try {
+    out = config_.runner(spec, control, config_.threads_per_job);
+  } catch (const JobFailed& e) {
+    store_.finish_failed(id, e.problem().dump(), now_rfc3339());
+    metrics_.observe_run("failed", 0.0, 0.0);
+    spdlog::warn("job job_id={} transition=running->failed type={} detail=\"{}\"", id,
+                 e.problem().value("type", ""), e.what());
+    return;
+  } catch (const std::exception& e) {
+    const json problem = {{"type", "/problems/internal"},
+                          {"title", "The run failed unexpectedly"},
+                          {"status", 500},
+                          {"detail", e.what()}};
+    store_.finish_failed(id, problem.dump(), now_rfc3339());
+    metrics_.observe_run("failed", 0.0, 0.0);
+    spdlog::error("job job_id={} transition=running->failed detail=\"{}\"", id, e.what());
+    return;
+  }
+  if (!out) {
+    bool by_user = false;
+    {
+      std::lock_guard lock(mutex_);
+      by_user = live_[id].cancel_requested;
+    }
+    if (by_user || config_.shutdown != ShutdownPolicy::requeue) {
+      store_.mark_cancelled(id, now_rfc3339());
+      metrics_.observe_run("cancelled", 0.0, 0.0);
+      spdlog::info("job job_id={} transition=running->cancelled", id);
+    } else {
+      store_.requeue(id, now_rfc3339());
+      spdlog::info("job job_id={} transition=running->queued reason=shutdown attempt={}", id,
+                   row->attempt + 1);
+    }
+    return;
+  }
+
+  std::vector<std::pair<std::string, std::string>> sections;
+  sections.emplace_back("parameters", out->parameters.dump());
+  sections.emplace_back("parameter_units", out->parameter_units.dump());
+  sections.emplace_back("curves", out->curves.dump());
+  sections.emplace_back("curves_csv", out->curves_csv);
+  if (!out->bands.is_null()) sections.emplace_back("bands", out->bands.dump());
+  if (!out->fields.is_null()) sections.emplace_back("fields", out->fields.dump());
+  if (!out->columns.is_null()) sections.emplace_back("columns", out->columns.dump());
+  store_.finish_succeeded(id, summary_of(out->parameters).dump(), sections, now_rfc3339());
+  const double wall = number_or(out->parameters, "wall_time_s",
+                                std::chrono::duration<double>(Clock::now() - t0).count());
+  metrics_.observe_run(
+      "succeeded",
+      number_or(out->parameters, "steps", 0.0) * number_or(out->parameters, "particle_count", 0.0),
+      wall);
+  spdlog::info("job job_id={} transition=running->succeeded wall_s={:.2f}", id, wall);
+}
+
+}  // namespace shearbox::server

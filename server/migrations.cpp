@@ -1,0 +1,31 @@
+#include "server/migrations.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <string>
+
+namespace shearbox::server {
+
+int migrate(Connection& db, int target) {
+  const int latest = latest_schema_version();
+  if (target < 0 || target > latest) target = latest;
+  const std::int64_t current = db.user_version();
+  if (current > latest)
+    throw SchemaTooNew("the database is at schema version " + std::to_string(current) +
+                       ", newer than this binary's " + std::to_string(latest) +
+                       "; run a newer shearbox or use another --db");
+  int applied = 0;
+  for (const Migration& m : migrations()) {
+    if (m.version <= current || m.version > target) continue;
+    Transaction tx(db);
+    db.exec(m.sql);
+    // PRAGMA takes no bound parameters; the version is an integer of our own table.
+    db.exec(("PRAGMA user_version = " + std::to_string(m.version)).c_str());
+    tx.commit();
+    spdlog::info("migration applied version={} file={}", m.version, m.name);
+    ++applied;
+  }
+  return applied;
+}
+
+}  // namespace shearbox::server

@@ -1,0 +1,175 @@
+// The OpenAPI 3 document, generated from the route table (paths, methods, parameters,
+// responses) and the job spec's field table (request schema with units and ranges), so it can
+// only list what is served.
+#include <map>
+
+#include "api/job_spec.hpp"
+#include "server/service.hpp"
+
+namespace shearbox::server {
+
+using json = nlohmann::json;
+
+namespace {
+
+const char* status_text(int code) {
+  switch (code) {
+    case 200:
+      return "OK";
+    case 201:
+      return "Created: the job is stored and queued";
+    case 202:
+      return "Accepted: cancellation done or under way";
+    case 204:
+      return "Deleted";
+    case 304:
+      return "Not modified (If-None-Match matched the ETag)";
+    case 400:
+      return "Malformed request (JSON or query parameter)";
+    case 404:
+      return "No such job, resource or section (not computed)";
+    case 409:
+      return "Conflict with the job's state or a reused Idempotency-Key";
+    case 411:
+      return "Length required (chunked or length-less body)";
+    case 413:
+      return "Body too large";
+    case 422:
+      return "Invalid job spec: errors[] with JSON pointers";
+    case 429:
+      return "Queue full; see Retry-After";
+    case 503:
+      return "Unavailable (shutting down, database busy, workers down)";
+    default:
+      return "Response";
+  }
+}
+
+// The request schema: every field of the spec table with its unit, range and description.
+json job_spec_schema() {
+  json props = {
+      {"preset",
+       {{"type", "string"}, {"enum", preset_names()}, {"description", "the paper's Table 1"}}},
+      {"label", {{"type", "string"}, {"maxLength", 200}}}};
+  std::map<std::string, json> groups;
+  for (const FieldInfo& f : numeric_fields()) {
+    const std::string ptr = f.pointer;  // "/group/name" or "/name"
+    json s = {{"type", f.integer ? "integer" : "number"},
+              {"minimum", f.min},
+              {"maximum", f.max},
+              {"description",
+               std::string(f.description) +
+                   (std::string(f.unit).empty() ? "" : " (unit: " + std::string(f.unit) + ")")},
+              {"x-unit", f.unit}};
+    const auto slash = ptr.find('/', 1);
+    if (slash == std::string::npos) {
+      props[ptr.substr(1)] = s;
+    } else {
+      json& g = groups[ptr.substr(1, slash - 1)];
+      g["properties"][ptr.substr(slash + 1)] = s;
+    }
+  }
+  groups["test"]["properties"]["shear_velocity_mm_per_min"] = {
+      {"type", "number"},
+      {"nullable", true},
+      {"minimum", 1e-3},
+      {"maximum", 1e7},
+      {"description", "when given, replaces inertial_number (unit: mm/min)"},
+      {"x-unit", "mm/min"}};
+  groups["analysis"]["properties"]["snapshots_mm"] = {
+      {"type", "array"},
+      {"maxItems", 32},
+      {"items", {{"type", "number"}, {"minimum", 0}}},
+      {"description", "displacements of the field snapshots (unit: mm)"}};
+  for (const char* b : {"window", "anisotropy", "strain_field", "bands"})
+    groups["analysis"]["properties"][b] = {{"type", "boolean"}};
+  for (auto& [name, g] : groups) {
+    g["type"] = "object";
+    g["additionalProperties"] = false;
+    props[name] = g;
+  }
+  return {{"type", "object"},
+          {"additionalProperties", false},
+          {"description",
+           "A preset fills every field; given fields override it; unknown fields are rejected"},
+          {"properties", props}};
+}
+
+json problem_schema() {
+  const json str = {{"type", "string"}};
+  json error_item = {{"type", "object"}};
+  error_item["properties"] = {{"pointer", str}, {"parameter", str}, {"detail", str}};
+  json props = {{"type", str}, {"title", str}, {"status", {{"type", "integer"}}}, {"detail", str}};
+  props["errors"] = {{"type", "array"}, {"items", error_item}};
+  return {{"type", "object"}, {"description", "RFC 9457 problem details"}, {"properties", props}};
+}
+
+}  // namespace
+
+json Service::openapi() const {
+  json paths = json::object();
+  for (const Route& r : routes_) {
+    json op = {{"operationId", r.operation_id}, {"summary", r.summary}};
+    json params = json::array();
+    for (std::size_t k = r.path.find('{'); k != std::string::npos; k = r.path.find('{', k + 1)) {
+      const std::string name = r.path.substr(k + 1, r.path.find('}', k) - k - 1);
+      params.push_back({{"name", name},
+                        {"in", "path"},
+                        {"required", true},
+                        {"schema", {{"type", name == "k" ? "integer" : "string"}}}});
+    }
+    for (const QueryParam& q : r.query)
+      params.push_back({{"name", q.name},
+                        {"in", "query"},
+                        {"required", false},
+                        {"description", q.description},
+                        {"schema", {{"type", q.type}}}});
+    if (r.json_body)
+      params.push_back({{"name", "Idempotency-Key"},
+                        {"in", "header"},
+                        {"required", false},
+                        {"schema", {{"type", "string"}, {"maxLength", 255}}}});
+    if (!params.empty()) op["parameters"] = params;
+    if (r.json_body)
+      op["requestBody"] = {
+          {"required", true},
+          {"content",
+           {{"application/json", {{"schema", {{"$ref", "#/components/schemas/JobSpec"}}}}}}}};
+    json responses = json::object();
+    for (const int code : r.responses) {
+      json resp = {{"description", status_text(code)}};
+      if (code >= 400)
+        resp["content"] = {
+            {"application/problem+json", {{"schema", {{"$ref", "#/components/schemas/Problem"}}}}}};
+      else if (code != 204 && code != 304)
+        resp["content"] = {
+            {r.path == "/metrics" ? "text/plain" : "application/json", json::object()}};
+      if (r.operation_id == "getCurves" && code == 200)
+        resp["content"]["text/csv"] = json::object();
+      if (code == 429) resp["headers"] = {{"Retry-After", {{"schema", {{"type", "integer"}}}}}};
+      responses[std::to_string(code)] = resp;
+    }
+    op["responses"] = responses;
+    std::string method = r.method;
+    for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    paths[r.path][method] = op;
+  }
+  json doc = {
+      {"openapi", "3.0.3"},
+      {"info",
+       {{"title", "shearbox"},
+        {"version", SHEARBOX_VERSION},
+        {"description",
+         "2D DEM simulation of the direct shear test as a job service (api.md): submit a job "
+         "spec, follow its status, fetch curves and parameters."}}},
+      {"paths", paths},
+      {"components",
+       {{"schemas", {{"JobSpec", job_spec_schema()}, {"Problem", problem_schema()}}}}}};
+  if (!config_.token.empty()) {
+    doc["components"]["securitySchemes"] = {{"bearer", {{"type", "http"}, {"scheme", "bearer"}}}};
+    doc["security"] = json::array({{{"bearer", json::array()}}});
+  }
+  return doc;
+}
+
+}  // namespace shearbox::server

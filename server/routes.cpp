@@ -1,0 +1,651 @@
+// The route table: every path and method the service answers, with its handler and the
+// documentation the OpenAPI document is built from.
+#include <httplib.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <chrono>
+#include <sstream>
+
+#include "api/job_spec.hpp"
+#include "server/documents.hpp"
+#include "server/migrations.hpp"
+#include "server/service.hpp"
+#include "server/text.hpp"
+
+namespace shearbox::server {
+
+using json = nlohmann::json;
+using httplib::Request;
+using httplib::Response;
+using Params = std::vector<std::string>;
+
+namespace {
+
+void job_not_found(Response& res, const std::string& id) {
+  send_problem(res, 404, "/problems/job-not-found", "No such job",
+               "there is no job '" + id + "' (job ids are 16 lower-case hex digits)");
+}
+
+// An integer query parameter in [lo, hi]; writes a 400 problem and returns nothing otherwise.
+std::optional<int> int_param(const Request& req, Response& res, const char* name, int fallback,
+                             int lo, int hi) {
+  if (!req.has_param(name)) return fallback;
+  const std::string v = req.get_param_value(name);
+  int n = 0;
+  const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
+  if (ec != std::errc() || p != v.data() + v.size() || n < lo || n > hi) {
+    json doc = problem(400, "/problems/invalid-query", "Invalid query parameter",
+                       std::string(name) + " must be an integer in [" + std::to_string(lo) + ", " +
+                           std::to_string(hi) + "], got '" + v + "'");
+    doc["errors"] = json::array({{{"parameter", name}, {"detail", doc["detail"]}}});
+    send_problem(res, doc);
+    return std::nullopt;
+  }
+  return n;
+}
+
+void invalid_query(Response& res, const std::string& name, const std::string& detail) {
+  json doc = problem(400, "/problems/invalid-query", "Invalid query parameter", detail);
+  doc["errors"] = json::array({{{"parameter", name}, {"detail", detail}}});
+  send_problem(res, doc);
+}
+
+std::string percent_encode(const std::string& s) {
+  std::string out;
+  for (const unsigned char c : s) {
+    if (std::isalnum(c) != 0 || c == '-' || c == '_' || c == '.' || c == '~') {
+      out += static_cast<char>(c);
+    } else {
+      out += '%';
+      out += "0123456789ABCDEF"[c >> 4];
+      out += "0123456789ABCDEF"[c & 15];
+    }
+  }
+  return out;
+}
+
+std::string etag_of(const std::string& body) {
+  std::string tag = "\"";  // built by appending: GCC 12 warns falsely on "x" + std::string&&
+  tag += fnv1a_hex(body);
+  tag += '"';
+  return tag;
+}
+
+// The column names of the curves in their CSV order (the stored CSV's header row).
+std::vector<std::string> csv_header(const std::string& csv) {
+  std::vector<std::string> names;
+  std::istringstream in(csv.substr(0, csv.find('\n')));
+  for (std::string name; std::getline(in, name, ',');) names.push_back(name);
+  return names;
+}
+
+bool wants_csv(const Request& req) {
+  if (req.has_param("format")) return req.get_param_value("format") == "csv";
+  const std::string accept = req.get_header_value("Accept");
+  return accept.find("text/csv") != std::string::npos &&
+         accept.find("application/json") == std::string::npos;
+}
+
+}  // namespace
+
+void Service::build_routes() {
+  Store& store = *store_;
+  JobManager& jobs = *jobs_;
+  const ServiceConfig& cfg = config_;
+
+  // Loads a job and checks that it has succeeded; answers the error itself otherwise.
+  auto succeeded_job = [&store](Response& res, const std::string& id) -> std::optional<JobRow> {
+    if (!is_job_id(id)) {
+      job_not_found(res, id);
+      return std::nullopt;
+    }
+    std::optional<JobRow> row = store.get(id);
+    if (!row) {
+      job_not_found(res, id);
+      return std::nullopt;
+    }
+    if (row->status != "succeeded") {
+      json doc =
+          problem(409, "/problems/no-results", "The job has no results",
+                  "job " + id + " is " + row->status + "; results exist once it has succeeded");
+      doc["job_status"] = row->status;
+      send_problem(res, doc);
+      return std::nullopt;
+    }
+    return row;
+  };
+  // A stored result section, or a 404 "not computed" when the analysis did not produce it.
+  auto section = [&store, succeeded_job](Response& res, const std::string& id,
+                                         const std::string& name) -> std::optional<std::string> {
+    if (!succeeded_job(res, id)) return std::nullopt;
+    std::optional<std::string> content = store.result(id, name);
+    if (!content)
+      send_problem(res, 404, "/problems/not-computed", "Not computed",
+                   "job " + id + " has no " + name +
+                       ": that analysis was switched off in the spec or is not available in "
+                       "this version");
+    return content;
+  };
+
+  routes_.push_back(
+      {"POST",
+       "/v1/jobs",
+       "submitJob",
+       "Submit a job: the job spec (a preset and/or fields); honours Idempotency-Key",
+       {},
+       {201, 200, 400, 409, 411, 413, 422, 429, 503},
+       true,
+       [&store, &jobs, &cfg](const Request& req, Response& res, const Params&) {
+         json body;
+         try {
+           if (req.body.empty()) throw std::invalid_argument("the request body is empty");
+           body = json::parse(req.body);
+         } catch (const std::exception& e) {
+           send_problem(res, 400, "/problems/malformed-json", "The body is not valid JSON",
+                        std::string(e.what()) +
+                            "; send the job spec as a JSON object with "
+                            "'Content-Type: application/json'");
+           return;
+         }
+         JobSpec spec;
+         try {
+           spec = parse_job_spec(body, cfg.jobs.limits);
+         } catch (const SpecError& e) {
+           json errors = json::array();
+           for (const FieldError& f : e.errors())
+             errors.push_back({{"pointer", f.pointer}, {"detail", f.message}});
+           json doc = problem(422, "/problems/invalid-spec", "The job spec is invalid",
+                              "nothing was stored or run; each entry of errors names a field "
+                              "as a JSON pointer into the request");
+           doc["errors"] = errors;
+           send_problem(res, doc);
+           return;
+         }
+         JobRow row;
+         if (req.has_header("Idempotency-Key")) {
+           const std::string key = req.get_header_value("Idempotency-Key");
+           const bool ok =
+               !key.empty() && key.size() <= 255 &&
+               std::all_of(key.begin(), key.end(), [](char c) { return c > 0x20 && c < 0x7f; });
+           if (!ok) {
+             send_problem(res, 400, "/problems/invalid-idempotency-key", "Invalid Idempotency-Key",
+                          "the key must be 1 to 255 visible ASCII characters");
+             return;
+           }
+           row.idempotency_key = key;
+         }
+         const std::string now = now_rfc3339();
+         row.id = new_job_id();
+         row.status = "queued";
+         row.preset = spec.preset;
+         row.label = spec.label;
+         row.request_json = to_json(spec).dump();
+         row.body_hash = fnv1a_hex(row.request_json);
+         row.attempt = 1;
+         row.created = now;
+         row.updated = now;
+         const JobManager::SubmitResult outcome = jobs.submit(row);
+         switch (outcome) {
+           case JobManager::SubmitResult::created:
+           case JobManager::SubmitResult::replayed: {
+             const bool created = outcome == JobManager::SubmitResult::created;
+             res.set_header("Location", "/v1/jobs/" + row.id);
+             if (!created) res.set_header("Idempotent-Replayed", "true");
+             send_json(res, created ? 201 : 200, status_document(row, jobs.live(row.id)));
+             return;
+           }
+           case JobManager::SubmitResult::conflict: {
+             json doc = problem(409, "/problems/idempotency-conflict",
+                                "Idempotency-Key reused with a different request",
+                                "the key was first used for job " + row.id +
+                                    " with another job spec; use a new key for a new job");
+             doc["job_id"] = row.id;
+             send_problem(res, doc);
+             return;
+           }
+           case JobManager::SubmitResult::full:
+             res.set_header("Retry-After", std::to_string(cfg.retry_after_s));
+             send_problem(res, 429, "/problems/queue-full", "The job queue is full",
+                          std::to_string(jobs.queue_limit()) +
+                              " jobs are waiting already (the --queue-limit); nothing was "
+                              "stored, retry later");
+             return;
+           case JobManager::SubmitResult::stopping:
+             res.set_header("Retry-After", std::to_string(cfg.retry_after_s));
+             send_problem(res, 503, "/problems/shutting-down", "The server is shutting down",
+                          "nothing was stored; retry once it is back");
+             return;
+         }
+       }});
+
+  routes_.push_back(
+      {"GET",
+       "/v1/jobs",
+       "listJobs",
+       "Job history, newest first, with filters and cursor pagination",
+       {{"limit", "integer", "page size, 1-200 (default 50)"},
+        {"cursor", "string", "next_cursor of the previous page"},
+        {"status", "string", "queued, running, succeeded, failed or cancelled"},
+        {"preset", "string", "preset name A-K"},
+        {"label", "string", "exact label"},
+        {"created_after", "string", "RFC 3339 date-time (exclusive)"},
+        {"created_before", "string", "RFC 3339 date-time (exclusive)"}},
+       {200, 400},
+       false,
+       [&store, &jobs](const Request& req, Response& res, const Params&) {
+         HistoryQuery q;
+         const std::optional<int> limit = int_param(req, res, "limit", 50, 1, 200);
+         if (!limit) return;
+         q.limit = *limit;
+         if (req.has_param("status")) {
+           const std::string s = req.get_param_value("status");
+           if (!is_terminal(s) && s != "queued" && s != "running")
+             return invalid_query(res, "status",
+                                  "status must be queued, running, succeeded, failed or "
+                                  "cancelled, got '" +
+                                      s + "'");
+           q.status = s;
+         }
+         if (req.has_param("preset")) q.preset = req.get_param_value("preset");
+         if (req.has_param("label")) q.label = req.get_param_value("label");
+         for (const char* name : {"created_after", "created_before"}) {
+           if (!req.has_param(name)) continue;
+           const std::optional<std::string> t = normalise_rfc3339(req.get_param_value(name));
+           if (!t)
+             return invalid_query(res, name,
+                                  std::string(name) +
+                                      " must be an RFC 3339 date-time such as "
+                                      "2026-01-31T12:00:00Z");
+           (std::string_view(name) == "created_after" ? q.created_after : q.created_before) = t;
+         }
+         if (req.has_param("cursor")) {
+           const std::optional<std::int64_t> seq = decode_cursor(req.get_param_value("cursor"));
+           if (!seq)
+             return invalid_query(res, "cursor",
+                                  "the cursor is not one this server gave out (use next_cursor "
+                                  "unchanged)");
+           q.before_seq = seq;
+         }
+         std::vector<JobRow> rows = store.history(q);
+         const bool more = rows.size() > static_cast<std::size_t>(q.limit);
+         if (more) rows.resize(static_cast<std::size_t>(q.limit));
+         json items = json::array();
+         for (const JobRow& r : rows) items.push_back(status_document(r, jobs.live(r.id), false));
+         json body = {{"jobs", items}, {"next_cursor", nullptr}};
+         if (more) {
+           const std::string cursor = encode_cursor(rows.back().seq);
+           body["next_cursor"] = cursor;
+           std::string next;
+           for (const auto& [k, v] : req.params)
+             if (k != "cursor") next += percent_encode(k) + "=" + percent_encode(v) + "&";
+           body["links"] = {{"next", "/v1/jobs?" + next + "cursor=" + cursor}};
+         }
+         send_json(res, 200, body);
+       }});
+
+  routes_.push_back(
+      {"GET",
+       "/v1/jobs/{id}",
+       "getJob",
+       "Status document; ETag / If-None-Match (304); ?wait_s long-poll",
+       {{"wait_s", "integer", "hold the request until status or stage changes, at most 60 s"}},
+       {200, 304, 400, 404},
+       false,
+       [&store, &jobs, &cfg, this](const Request& req, Response& res, const Params& p) {
+         const std::string& id = p.at(0);
+         if (!is_job_id(id)) return job_not_found(res, id);
+         const std::optional<int> wait = int_param(req, res, "wait_s", 0, 0, cfg.max_wait_s);
+         if (!wait) return;
+         std::optional<JobRow> row = store.get(id);
+         if (!row) return job_not_found(res, id);
+         std::optional<LiveJob> live = jobs.live(id);
+         std::string body = status_document(*row, live).dump(2) + "\n";
+         std::string etag = etag_of(body);
+         const std::string if_none_match = req.get_header_value("If-None-Match");
+         const bool client_current = if_none_match.empty() || if_none_match == etag;
+         if (*wait > 0 && live && !is_terminal(row->status) && client_current) {
+           // Long-poll, on a bounded share of the HTTP threads so plain requests still get one.
+           if (long_polls_->fetch_add(1) < long_polls_limit_) {
+             jobs.wait_for_change(id, live->status, live->stage,
+                                  std::chrono::steady_clock::now() + std::chrono::seconds(*wait));
+             row = store.get(id);
+             if (!row) {
+               --*long_polls_;
+               return job_not_found(res, id);
+             }
+             body = status_document(*row, jobs.live(id)).dump(2) + "\n";
+             etag = etag_of(body);
+           }
+           --*long_polls_;
+         }
+         res.set_header("ETag", etag);
+         res.set_header("Cache-Control", "no-cache");
+         if (!if_none_match.empty() && if_none_match == etag) {
+           res.status = 304;
+           return;
+         }
+         res.status = 200;
+         res.set_content(body, "application/json");
+       }});
+
+  routes_.push_back({"POST",
+                     "/v1/jobs/{id}/cancel",
+                     "cancelJob",
+                     "Cancel a queued or running job (202); 409 once it has finished",
+                     {},
+                     {202, 404, 409},
+                     false,
+                     [&store, &jobs](const Request&, Response& res, const Params& p) {
+                       const std::string& id = p.at(0);
+                       if (!is_job_id(id)) return job_not_found(res, id);
+                       switch (jobs.cancel(id)) {
+                         case JobManager::CancelResult::not_found:
+                           return job_not_found(res, id);
+                         case JobManager::CancelResult::finished: {
+                           const std::optional<JobRow> row = store.get(id);
+                           json doc =
+                               problem(409, "/problems/already-finished", "The job has finished",
+                                       "job " + id + " is " + (row ? row->status : "gone") +
+                                           "; only queued or running jobs can be cancelled");
+                           doc["job_status"] = row ? json(row->status) : json(nullptr);
+                           return send_problem(res, doc);
+                         }
+                         case JobManager::CancelResult::cancelled:
+                         case JobManager::CancelResult::cancelling: {
+                           const std::optional<JobRow> row = store.get(id);
+                           if (!row) return job_not_found(res, id);
+                           res.set_header("Location", "/v1/jobs/" + id);
+                           return send_json(res, 202, status_document(*row, jobs.live(id)));
+                         }
+                       }
+                     }});
+
+  routes_.push_back({"DELETE",
+                     "/v1/jobs/{id}",
+                     "deleteJob",
+                     "Delete a finished job and its results (204); 409 while queued or running",
+                     {},
+                     {204, 404, 409},
+                     false,
+                     [&store](const Request&, Response& res, const Params& p) {
+                       const std::string& id = p.at(0);
+                       if (!is_job_id(id)) return job_not_found(res, id);
+                       switch (store.remove(id)) {
+                         case Store::DeleteResult::deleted:
+                           res.status = 204;
+                           spdlog::info("job job_id={} transition=deleted", id);
+                           return;
+                         case Store::DeleteResult::not_found:
+                           return job_not_found(res, id);
+                         case Store::DeleteResult::not_finished:
+                           return send_problem(res, 409, "/problems/not-finished",
+                                               "The job has not finished",
+                                               "cancel job " + id + " first (POST /v1/jobs/" + id +
+                                                   "/cancel), then delete it");
+                       }
+                     }});
+
+  routes_.push_back(
+      {"GET",
+       "/v1/jobs/{id}/curves",
+       "getCurves",
+       "Recorded curves as JSON columns with units, or CSV (Accept: text/csv or ?format=csv)",
+       {{"format", "string", "json (default) or csv"},
+        {"columns", "string", "comma-separated column names to keep"}},
+       {200, 400, 404, 409},
+       false,
+       [&store, succeeded_job](const Request& req, Response& res, const Params& p) {
+         const std::string& id = p.at(0);
+         if (!succeeded_job(res, id)) return;
+         const std::optional<std::string> csv = store.result(id, "curves_csv");
+         const std::optional<std::string> curves = store.result(id, "curves");
+         if (!csv || !curves)
+           return send_problem(res, 404, "/problems/not-computed", "Not computed",
+                               "job " + id + " has no curves");
+         const json doc = json::parse(*curves);
+         const std::vector<std::string> all = csv_header(*csv);
+         std::vector<std::string> names = all;
+         if (req.has_param("columns")) {
+           names.clear();
+           std::istringstream in(req.get_param_value("columns"));
+           for (std::string n; std::getline(in, n, ',');) {
+             if (n.empty()) continue;
+             if (!doc["columns"].contains(n)) {
+               std::string allowed;
+               for (const std::string& a : all) allowed += (allowed.empty() ? "" : ", ") + a;
+               return invalid_query(res, "columns",
+                                    "unknown column '" + n + "'; allowed: " + allowed);
+             }
+             names.push_back(n);
+           }
+           if (names.empty()) return invalid_query(res, "columns", "name at least one column");
+         }
+         if (req.has_param("format") && req.get_param_value("format") != "csv" &&
+             req.get_param_value("format") != "json")
+           return invalid_query(res, "format", "format must be json or csv");
+         const bool selected = names != all;
+         if (wants_csv(req)) {
+           res.set_header("Content-Disposition", "inline; filename=\"" + id + "-curves.csv\"");
+           if (!selected) {
+             res.set_content(*csv, "text/csv; charset=utf-8; header=present");
+             return;
+           }
+           std::ostringstream out;
+           out.precision(10);
+           for (std::size_t k = 0; k < names.size(); ++k) out << (k ? "," : "") << names[k];
+           out << "\n";
+           const std::size_t rows = doc["columns"][names[0]].size();
+           for (std::size_t r = 0; r < rows; ++r) {
+             for (std::size_t k = 0; k < names.size(); ++k) {
+               const json& v = doc["columns"][names[k]][r];
+               out << (k ? "," : "");
+               if (v.is_number()) out << v.get<double>();
+             }
+             out << "\n";
+           }
+           res.set_content(out.str(), "text/csv; charset=utf-8; header=present");
+           return;
+         }
+         json columns = json::object(), units = json::object();
+         for (const std::string& n : names) {
+           columns[n] = doc["columns"][n];
+           units[n] = doc["units"].value(n, "");
+         }
+         send_json(res, 200,
+                   {{"job_id", id}, {"order", names}, {"columns", columns}, {"units", units}});
+       }});
+
+  routes_.push_back({"GET",
+                     "/v1/jobs/{id}/parameters",
+                     "getParameters",
+                     "Derived strength and dilatancy parameters, each with unit (and displacement)",
+                     {},
+                     {200, 404, 409},
+                     false,
+                     [&store, section](const Request&, Response& res, const Params& p) {
+                       const std::string& id = p.at(0);
+                       const std::optional<std::string> text = section(res, id, "parameters");
+                       if (!text) return;
+                       const json params = json::parse(*text);
+                       const json units = json::parse(
+                           store.result(id, "parameter_units").value_or("{}"), nullptr, false);
+                       json out = json::object();
+                       for (const auto& [name, value] : params.items()) {
+                         json entry = {{"value", value},
+                                       {"unit", units.is_object() ? units.value(name, "") : ""}};
+                         // Where a value was taken at a point of the test, say where (physics.md
+                         // §4).
+                         const bool peak = name.rfind("peak_", 0) == 0 &&
+                                           name != "peak_displacement_mm" &&
+                                           name != "peak_vertical_displacement_mm";
+                         const bool critical = name.rfind("critical_", 0) == 0 &&
+                                               name != "critical_from_mm" &&
+                                               name != "critical_state_reached";
+                         if (peak && params.contains("peak_displacement_mm"))
+                           entry["displacement_mm"] = params["peak_displacement_mm"];
+                         if (critical && params.contains("critical_from_mm"))
+                           entry["from_displacement_mm"] = params["critical_from_mm"];
+                         out[name] = entry;
+                       }
+                       send_json(res, 200, {{"job_id", id}, {"parameters", out}});
+                     }});
+
+  routes_.push_back({"GET",
+                     "/v1/jobs/{id}/bands",
+                     "getBands",
+                     "Shear band orientations: theta_C and theta_R at peak, bands per snapshot",
+                     {},
+                     {200, 404, 409},
+                     false,
+                     [section](const Request&, Response& res, const Params& p) {
+                       const std::optional<std::string> text = section(res, p.at(0), "bands");
+                       if (!text) return;
+                       send_json(res, 200, {{"job_id", p.at(0)}, {"bands", json::parse(*text)}});
+                     }});
+
+  routes_.push_back(
+      {"GET",
+       "/v1/jobs/{id}/fields",
+       "listFields",
+       "Strain-field snapshots: index k and displacement of each",
+       {},
+       {200, 404, 409},
+       false,
+       [section](const Request&, Response& res, const Params& p) {
+         const std::string& id = p.at(0);
+         const std::optional<std::string> text = section(res, id, "fields");
+         if (!text) return;
+         const json fields = json::parse(*text);
+         json list = json::array();
+         for (std::size_t k = 0; k < fields.size(); ++k)
+           list.push_back({{"k", k},
+                           {"displacement_mm", fields[k].value("displacement_mm", json(nullptr))},
+                           {"link", "/v1/jobs/" + id + "/fields/" + std::to_string(k)}});
+         send_json(res, 200, {{"job_id", id}, {"snapshots", list}});
+       }});
+
+  routes_.push_back(
+      {"GET",
+       "/v1/jobs/{id}/fields/{k}",
+       "getField",
+       "One strain-field snapshot (grid geometry, e12, volumetric, deviatoric) by index k",
+       {},
+       {200, 404, 409},
+       false,
+       [section](const Request&, Response& res, const Params& p) {
+         const std::string& id = p.at(0);
+         const std::optional<std::string> text = section(res, id, "fields");
+         if (!text) return;
+         const json fields = json::parse(*text);
+         std::size_t k = 0;
+         const std::string& ks = p.at(1);
+         const auto [end, ec] = std::from_chars(ks.data(), ks.data() + ks.size(), k);
+         if (ec != std::errc() || end != ks.data() + ks.size() || k >= fields.size())
+           return send_problem(res, 404, "/problems/no-snapshot", "No such snapshot",
+                               "snapshot k must be an index from 0 to " +
+                                   std::to_string(fields.size()) + " (exclusive), got '" + ks +
+                                   "'; GET /v1/jobs/" + id + "/fields lists them");
+         json doc = fields[k];
+         doc["job_id"] = id;
+         doc["k"] = k;
+         send_json(res, 200, doc);
+       }});
+
+  routes_.push_back(
+      {"GET",
+       "/v1/jobs/{id}/columns",
+       "getColumns",
+       "Displacement profiles of the marked particle columns per snapshot",
+       {},
+       {200, 404, 409},
+       false,
+       [section](const Request&, Response& res, const Params& p) {
+         const std::optional<std::string> text = section(res, p.at(0), "columns");
+         if (!text) return;
+         send_json(res, 200, {{"job_id", p.at(0)}, {"snapshots", json::parse(*text)}});
+       }});
+
+  routes_.push_back({"GET",
+                     "/v1/presets",
+                     "listPresets",
+                     "The paper's simulations A-K as full job specs",
+                     {},
+                     {200},
+                     false,
+                     [](const Request&, Response& res, const Params&) {
+                       json list = json::array();
+                       for (const std::string& name : preset_names())
+                         list.push_back({{"name", name},
+                                         {"spec", to_json(preset_spec(name))},
+                                         {"link", "/v1/presets/" + name}});
+                       send_json(res, 200, {{"presets", list}});
+                     }});
+
+  routes_.push_back({"GET",
+                     "/v1/presets/{name}",
+                     "getPreset",
+                     "One preset as a full job spec",
+                     {},
+                     {200, 404},
+                     false,
+                     [](const Request&, Response& res, const Params& p) {
+                       const auto& names = preset_names();
+                       if (std::find(names.begin(), names.end(), p.at(0)) == names.end())
+                         return send_problem(res, 404, "/problems/preset-not-found",
+                                             "No such preset",
+                                             "presets are A to K, got '" + p.at(0) + "'");
+                       send_json(res, 200, to_json(preset_spec(p.at(0))));
+                     }});
+
+  routes_.push_back(
+      {"GET",
+       "/v1/health",
+       "getHealth",
+       "Liveness and readiness: database reachable, workers alive, queue depth",
+       {},
+       {200, 503},
+       false,
+       [&store, &jobs](const Request&, Response& res, const Params&) {
+         const bool db = store.ping();
+         const bool workers = jobs.workers_alive() == jobs.workers();
+         send_json(res, db && workers ? 200 : 503,
+                   {{"status", db && workers ? "ok" : "unavailable"},
+                    {"database", {{"reachable", db}, {"schema_version", latest_schema_version()}}},
+                    {"workers", {{"configured", jobs.workers()}, {"alive", jobs.workers_alive()}}},
+                    {"running", jobs.running()},
+                    {"queue", {{"depth", jobs.queue_depth()}, {"limit", jobs.queue_limit()}}}});
+       }});
+
+  routes_.push_back({"GET",
+                     "/metrics",
+                     "getMetrics",
+                     "Prometheus text format: jobs, queue, engine speed, requests",
+                     {},
+                     {200},
+                     false,
+                     [&store, &jobs, this](const Request&, Response& res, const Params&) {
+                       Metrics::Gauges g;
+                       g.jobs_by_status = store.counts_by_status();
+                       g.queue_depth = jobs.queue_depth();
+                       g.queue_limit = jobs.queue_limit();
+                       g.running = jobs.running();
+                       g.workers = jobs.workers();
+                       g.workers_alive = jobs.workers_alive();
+                       res.set_content(metrics_.render(g), "text/plain; version=0.0.4");
+                     }});
+
+  routes_.push_back(
+      {"GET",
+       "/v1/openapi.json",
+       "getOpenApi",
+       "This OpenAPI 3 document",
+       {},
+       {200},
+       false,
+       [this](const Request&, Response& res, const Params&) { send_json(res, 200, openapi()); }});
+}
+
+}  // namespace shearbox::server

@@ -1,0 +1,103 @@
+// `shearbox serve`: the HTTP service of api.md on cpp-httplib, over the job store (SQLite) and
+// the job manager (queue + workers). One route table drives the routing, the 405 answers and
+// the OpenAPI document, so the document lists exactly what is served.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "server/job_manager.hpp"
+#include "server/metrics.hpp"
+#include "server/store.hpp"
+
+namespace httplib {
+class Server;
+struct Request;
+struct Response;
+}  // namespace httplib
+
+namespace shearbox::server {
+
+// Limits and settings of the service; docs/SERVICE.md says why each default is where it is.
+struct ServiceConfig {
+  std::string host = "127.0.0.1";
+  int port = 8080;  // 0: any free port (tests)
+  std::string db_path = "shearbox.db";
+  ManagerConfig jobs;
+  std::string token;      // non-empty: "Authorization: Bearer <token>" on every request
+  int http_threads = 16;  // httplib pool; each keep-alive connection holds one
+  std::size_t max_body_bytes = 64 * 1024;
+  int max_wait_s = 60;    // ceiling of ?wait_s
+  int retry_after_s = 5;  // Retry-After of a 429
+  int db_readers = 4;
+  int busy_timeout_ms = 5000;
+};
+
+// One route: method, OpenAPI path template ("/v1/jobs/{id}"), the documentation the OpenAPI
+// document is built from, and the handler. The routing regex is derived from the template.
+struct QueryParam {
+  std::string name, type, description;
+};
+struct Route {
+  std::string method;
+  std::string path;
+  std::string operation_id;
+  std::string summary;
+  std::vector<QueryParam> query;
+  std::vector<int> responses;
+  bool json_body = false;  // takes the job spec as its request body
+  std::function<void(const httplib::Request&, httplib::Response&,
+                     const std::vector<std::string>& path_params)>
+      handler;
+};
+
+class Service {
+ public:
+  // Opens and migrates the database and recovers interrupted jobs (nothing listens yet).
+  explicit Service(ServiceConfig config);
+  ~Service();
+  Service(const Service&) = delete;
+  Service& operator=(const Service&) = delete;
+
+  // Binds the listening socket and starts the workers; returns the bound port. Throws on failure.
+  int bind();
+  // Serves until stop(); call after bind(), typically on its own thread.
+  void listen();
+  // bind() + listen() on a background thread, returning once the server is running (tests).
+  int start_in_background();
+  // Stops accepting requests, applies the shutdown policy to running jobs, joins the workers and
+  // the background thread. The database closes when the Service is destroyed. Idempotent.
+  void stop();
+
+  const std::vector<Route>& routes() const { return routes_; }
+  nlohmann::json openapi() const;
+  int port() const { return port_; }
+
+ private:
+  void build_routes();
+  void install();
+  std::string route_label(const std::string& path) const;
+
+  ServiceConfig config_;
+  Metrics metrics_;
+  std::unique_ptr<Store> store_;
+  std::unique_ptr<JobManager> jobs_;
+  std::unique_ptr<httplib::Server> http_;
+  std::vector<Route> routes_;
+  std::vector<std::pair<std::regex, std::string>> route_patterns_;  // for log and metric labels
+  std::vector<std::string> pending_;  // queued at start-up, handed to the workers in bind()
+  std::thread listener_;
+  int port_ = -1;
+  bool stopped_ = false;
+  int long_polls_limit_ = 8;
+  std::shared_ptr<std::atomic<int>> long_polls_ = std::make_shared<std::atomic<int>>(0);
+};
+
+}  // namespace shearbox::server
