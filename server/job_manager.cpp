@@ -218,8 +218,16 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
   int last_written_stage = -2;
   RunControl control;
   control.cancel = cancel.get();
-  control.on_progress = [&](const Progress& p) {
+  int shown_stage = -1;
+  double shown_fraction = 0.0;
+  control.on_progress = [&](const Progress& reported) {
+    // Progress as users see it never goes back: the engine's consolidation fraction follows the
+    // servo stress, which oscillates, so within a stage the largest fraction so far is shown.
+    Progress p = reported;
     const int index = stage_index(p.stage);
+    if (index == shown_stage) p.fraction = std::max(p.fraction, shown_fraction);
+    shown_stage = index;
+    shown_fraction = p.fraction;
     const double overall = overall_fraction(index, p.fraction);
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
     std::optional<double> eta;

@@ -25,3 +25,20 @@ shearbox_test(api_tests api/test_job_spec.cpp)
 add_executable(scene_tests scene/test_direct_shear.cpp ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
 target_link_libraries(scene_tests PRIVATE shearbox_api shearbox_flags doctest::doctest)
 add_test(NAME scene_tests COMMAND scene_tests)
+
+# The service: routes, queue, storage against a real server on a loopback port and a real
+# SQLite file. server_tests uses a scripted engine (one process per case); server_engine_tests
+# runs the real engine on a tiny scene, its cases share runs, so ctest runs it whole.
+shearbox_test(server_tests server/test_api.cpp server/test_storage.cpp)
+target_link_libraries(server_tests PRIVATE shearbox_server)
+add_executable(server_engine_tests server/test_engine_jobs.cpp
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
+target_link_libraries(server_engine_tests PRIVATE shearbox_server shearbox_api shearbox_flags
+                                                  doctest::doctest)
+target_include_directories(server_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME server_engine_tests COMMAND server_engine_tests)
+set_tests_properties(server_engine_tests PROPERTIES TIMEOUT 900)
+# The built executable as a process: SIGKILL while a job runs, restart, nothing lost.
+add_test(NAME server_kill_restart
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/kill_restart.sh $<TARGET_FILE:shearbox>)
+set_tests_properties(server_kill_restart PROPERTIES TIMEOUT 900)
