@@ -128,6 +128,11 @@ std::optional<LiveJob> JobManager::live(const std::string& id) const {
   return it->second;
 }
 
+std::map<std::string, LiveJob> JobManager::live_all() const {
+  std::lock_guard lock(mutex_);
+  return live_;
+}
+
 void JobManager::wait_for_change(const std::string& id, const std::string& status,
                                  const std::string& stage, Clock::time_point deadline) const {
   std::unique_lock lock(mutex_);
@@ -223,7 +228,10 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
   control.on_progress = [&](const Progress& reported) {
     // Progress as users see it never goes back: the engine's consolidation fraction follows the
     // servo stress, which oscillates, so within a stage the largest fraction so far is shown.
+    // The engine's shearing fraction (displacement / max) can pass 1 by the last step's advance;
+    // the API promises 0..1.
     Progress p = reported;
+    p.fraction = std::clamp(p.fraction, 0.0, 1.0);
     const int index = stage_index(p.stage);
     if (index == shown_stage) p.fraction = std::max(p.fraction, shown_fraction);
     shown_stage = index;

@@ -80,7 +80,10 @@ class JobManager {
   // cancel poll (cancelling); `finished` for a job that had already ended.
   CancelResult cancel(const std::string& id);
 
+  // A job's in-memory state. Read it before the job's row: a worker writes the end of a job to
+  // the database before dropping its live state.
   std::optional<LiveJob> live(const std::string& id) const;
+  std::map<std::string, LiveJob> live_all() const;
   // Blocks until the job's status or stage differs from the given ones, the job leaves memory
   // (it finished), the deadline passes or the manager stops.
   void wait_for_change(const std::string& id, const std::string& status, const std::string& stage,

@@ -7,6 +7,7 @@
 #include <cctype>
 #include <charconv>
 #include <chrono>
+#include <map>
 #include <sstream>
 
 #include "api/job_spec.hpp"
@@ -269,11 +270,16 @@ void Service::build_routes() {
                                   "unchanged)");
            q.before_seq = seq;
          }
+         const std::map<std::string, LiveJob> live = jobs.live_all();  // before the rows, as above
          std::vector<JobRow> rows = store.history(q);
          const bool more = rows.size() > static_cast<std::size_t>(q.limit);
          if (more) rows.resize(static_cast<std::size_t>(q.limit));
          json items = json::array();
-         for (const JobRow& r : rows) items.push_back(status_document(r, jobs.live(r.id), false));
+         for (const JobRow& r : rows) {
+           const auto it = live.find(r.id);
+           items.push_back(status_document(
+               r, it == live.end() ? std::nullopt : std::optional<LiveJob>(it->second), false));
+         }
          json body = {{"jobs", items}, {"next_cursor", nullptr}};
          if (more) {
            const std::string cursor = encode_cursor(rows.back().seq);
@@ -299,9 +305,11 @@ void Service::build_routes() {
          if (!is_job_id(id)) return job_not_found(res, id);
          const std::optional<int> wait = int_param(req, res, "wait_s", 0, 0, cfg.max_wait_s);
          if (!wait) return;
+         // Live state first, then the row: a worker commits a job's end to the database before it
+         // drops the live state, so this order never pairs a stale row with no live state.
+         std::optional<LiveJob> live = jobs.live(id);
          std::optional<JobRow> row = store.get(id);
          if (!row) return job_not_found(res, id);
-         std::optional<LiveJob> live = jobs.live(id);
          std::string body = status_document(*row, live).dump(2) + "\n";
          std::string etag = etag_of(body);
          const std::string if_none_match = req.get_header_value("If-None-Match");
@@ -311,12 +319,13 @@ void Service::build_routes() {
            if (long_polls_->fetch_add(1) < long_polls_limit_) {
              jobs.wait_for_change(id, live->status, live->stage,
                                   std::chrono::steady_clock::now() + std::chrono::seconds(*wait));
+             live = jobs.live(id);
              row = store.get(id);
              if (!row) {
                --*long_polls_;
                return job_not_found(res, id);
              }
-             body = status_document(*row, jobs.live(id)).dump(2) + "\n";
+             body = status_document(*row, live).dump(2) + "\n";
              etag = etag_of(body);
            }
            --*long_polls_;
@@ -355,10 +364,11 @@ void Service::build_routes() {
                          }
                          case JobManager::CancelResult::cancelled:
                          case JobManager::CancelResult::cancelling: {
+                           const std::optional<LiveJob> live = jobs.live(id);
                            const std::optional<JobRow> row = store.get(id);
                            if (!row) return job_not_found(res, id);
                            res.set_header("Location", "/v1/jobs/" + id);
-                           return send_json(res, 202, status_document(*row, jobs.live(id)));
+                           return send_json(res, 202, status_document(*row, live));
                          }
                        }
                      }});
