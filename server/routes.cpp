@@ -313,8 +313,9 @@ void Service::build_routes() {
          std::string body = status_document(*row, live).dump(2) + "\n";
          std::string etag = etag_of(body);
          const std::string if_none_match = req.get_header_value("If-None-Match");
-         const bool client_current = if_none_match.empty() || if_none_match == etag;
-         if (*wait > 0 && live && !is_terminal(row->status) && client_current) {
+         // wait_s holds the request until the status or stage differs from what it is now (not
+         // on every progress tick, which changes the ETag many times a second).
+         if (*wait > 0 && live && !is_terminal(row->status)) {
            // Long-poll, on a bounded share of the HTTP threads so plain requests still get one.
            if (long_polls_->fetch_add(1) < long_polls_limit_) {
              jobs.wait_for_change(id, live->status, live->stage,
