@@ -5,7 +5,6 @@
 
 #include <charconv>
 #include <chrono>
-#include <regex>
 #include <set>
 
 #include "server/documents.hpp"
@@ -32,6 +31,24 @@ std::string route_regex(const std::string& path) {
     }
   }
   return out;
+}
+
+// Whether `path` fits the template, a "{name}" standing for one non-empty segment: the same
+// language as route_regex(), without compiling a regex per request.
+bool matches_template(std::string_view t, std::string_view path) {
+  std::size_t i = 0, j = 0;
+  while (i < t.size() && j < path.size()) {
+    if (t[i] == '{') {
+      const std::size_t close = t.find('}', i);
+      const std::size_t end = std::min(path.find('/', j), path.size());
+      if (end == j) return false;
+      i = close + 1;
+      j = end;
+    } else if (t[i++] != path[j++]) {
+      return false;
+    }
+  }
+  return i == t.size() && j == path.size();
 }
 
 bool equal_constant_time(const std::string& a, const std::string& b) {
@@ -235,7 +252,7 @@ void Service::install() {
   std::map<std::string, std::set<std::string>> allowed;  // path template -> methods
   for (const Route& r : routes_) {
     add(r.method, route_regex(r.path), wrap(r.handler));
-    if (allowed[r.path].empty()) route_patterns_.emplace_back(route_regex(r.path), r.path);
+    if (allowed[r.path].empty()) route_paths_.push_back(r.path);
     allowed[r.path].insert(r.method);
   }
   // A known path with another method: 405 with Allow (HEAD is GET's, answered by httplib).
@@ -264,8 +281,8 @@ void Service::install() {
 }
 
 std::string Service::route_label(const std::string& path) const {
-  for (const auto& [re, label] : route_patterns_)
-    if (std::regex_match(path, re)) return label;
+  for (const std::string& t : route_paths_)
+    if (matches_template(t, path)) return t;
   return "other";
 }
 

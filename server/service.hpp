@@ -6,7 +6,6 @@
 #include <atomic>
 #include <functional>
 #include <memory>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -91,8 +90,8 @@ class Service {
   std::unique_ptr<JobManager> jobs_;
   std::unique_ptr<httplib::Server> http_;
   std::vector<Route> routes_;
-  std::vector<std::pair<std::regex, std::string>> route_patterns_;  // for log and metric labels
-  std::vector<std::string> pending_;  // queued at start-up, handed to the workers in bind()
+  std::vector<std::string> route_paths_;  // distinct path templates, for log and metric labels
+  std::vector<std::string> pending_;      // queued at start-up, handed to the workers in bind()
   std::thread listener_;
   int port_ = -1;
   bool stopped_ = false;

@@ -42,3 +42,7 @@ set_tests_properties(server_engine_tests PROPERTIES TIMEOUT 900)
 add_test(NAME server_kill_restart
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/kill_restart.sh $<TARGET_FILE:shearbox>)
 set_tests_properties(server_kill_restart PROPERTIES TIMEOUT 900)
+add_test(NAME server_help COMMAND shearbox serve --help)
+set_tests_properties(server_help PROPERTIES PASS_REGULAR_EXPRESSION "SHEARBOX_PORT.*SHEARBOX_DB")
+add_test(NAME server_bad_flag COMMAND shearbox serve --workers zero)
+set_tests_properties(server_bad_flag PROPERTIES WILL_FAIL TRUE)

@@ -21,12 +21,12 @@ fail() {
 }
 
 port=""
-start_server() {  # $1: log file
-  "$bin" serve --host 127.0.0.1 --port 0 --db "$tmp/jobs.db" --workers 1 >"$1" 2>&1 &
+start_server() {  # $1: log file. The database path comes from the environment, the rest from flags.
+  SHEARBOX_DB="$tmp/jobs.db" "$bin" serve --host 127.0.0.1 --port 0 --workers 1 >"$1" 2>&1 &
   pid=$!
   port=""
   for _ in $(seq 1 200); do
-    port=$(grep -o 'listening host=127.0.0.1 port=[0-9]*' "$1" | head -n 1 | sed 's/.*port=//') || true
+    port=$(grep -m 1 -o 'listening host=127.0.0.1 port=[0-9]*' "$1" | sed 's/.*port=//') || true
     [ -n "$port" ] && return 0
     kill -0 "$pid" 2>/dev/null || fail "the server exited at start-up"
     sleep 0.05
@@ -43,12 +43,16 @@ http() {
     "$1" "$2" "${#body}" "$body" >&3
   response=$(timeout 20 cat <&3) || true
   exec 3<&-
-  HTTP_STATUS=$(printf '%s' "$response" | head -n 1 | cut -d' ' -f2)
+  # Parameter expansion, not a pipe into head: with pipefail a writer cut off by head's early
+  # exit (SIGPIPE) would fail the script.
+  local status_line=${response%%$'\r\n'*}
+  HTTP_STATUS=${status_line#* }
+  HTTP_STATUS=${HTTP_STATUS%% *}
   printf '%s' "${response#*$'\r\n\r\n'}" >"$tmp/body"
 }
 
 field() {  # field NAME: the first "NAME": value of the last response (strings unquoted)
-  grep -o "\"$1\": [^,}]*" "$tmp/body" | head -n 1 | sed -e "s/\"$1\": //" -e 's/"//g' -e 's/ *$//'
+  grep -m 1 -o "\"$1\": [^,}]*" "$tmp/body" | sed -e "s/\"$1\": //" -e 's/"//g' -e 's/ *$//' || true
 }
 
 wait_for() {  # wait_for ID STATUS SECONDS
@@ -81,7 +85,8 @@ wait "$pid" 2>/dev/null || true
 pid=""
 
 start_server "$tmp/log2"
-grep -q 'recovered_running=1' "$tmp/log2" || fail "the restart did not recover the running job"
+grep -q "database path=$tmp/jobs.db .*recovered_running=1" "$tmp/log2" ||
+  fail "the restart did not recover the running job from the same file"
 http GET "/v1/jobs/$first"
 [ "$(field status)" = succeeded ] || fail "the finished job changed: $(cat "$tmp/body")"
 http GET "/v1/jobs/$first/curves?format=csv"

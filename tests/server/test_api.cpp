@@ -180,6 +180,24 @@ TEST_CASE("unknown jobs and paths are 404, wrong methods 405 with Allow") {
   CHECK(r->status == 405);
 }
 
+TEST_CASE("a broken HTTP request or header gets a problem document, and the server goes on") {
+  TempDir dir;
+  ScriptedEngine engine;
+  TestServer srv(dir.file("jobs.db"), scripted(engine));
+  std::string raw = raw_request(srv.port(), "GARBAGE\r\n\r\n");
+  CHECK(raw.rfind("HTTP/1.1 400", 0) == 0);
+  CHECK(raw.find("application/problem+json") != std::string::npos);
+  raw =
+      raw_request(srv.port(), "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: lots\r\n\r\n");
+  CHECK(raw.rfind("HTTP/1.1 400", 0) == 0);
+  auto c = srv.client();
+  const auto r = c.Post("/v1/jobs", {{"Idempotency-Key", std::string(300, 'k')}}, kTinySpec,
+                        "application/json");
+  CHECK(r->status == 400);
+  CHECK(problem_type(r) == "/problems/invalid-idempotency-key");
+  CHECK(c.Get("/v1/health")->status == 200);
+}
+
 TEST_CASE("bodies: too large is 413, chunked is 411, a form-encoded body over 8 KiB is 413") {
   TempDir dir;
   ScriptedEngine engine;
