@@ -69,6 +69,9 @@ void JobManager::start(const std::vector<std::string>& queued_ids) {
       live_[id].status = "queued";
     }
   }
+  // Counted alive from their creation (a worker leaves the count when its loop ends), so health
+  // is right at once after start-up.
+  alive_ = config_.workers;
   for (int k = 0; k < config_.workers; ++k) threads_.emplace_back([this] { work(); });
 }
 
@@ -168,7 +171,6 @@ void JobManager::shutdown() {
 }
 
 void JobManager::work() {
-  ++alive_;
   for (;;) {
     std::string id;
     auto cancel = std::make_shared<std::atomic<bool>>(false);

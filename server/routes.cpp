@@ -195,7 +195,12 @@ void Service::build_routes() {
              const bool created = outcome == JobManager::SubmitResult::created;
              res.set_header("Location", "/v1/jobs/" + row.id);
              if (!created) res.set_header("Idempotent-Replayed", "true");
-             send_json(res, created ? 201 : 200, status_document(row, jobs.live(row.id)));
+             // A new job is answered as it was stored (queued), even if a worker has taken it in
+             // the meantime; a replay shows the job as it is now.
+             if (created) return send_json(res, 201, status_document(row, std::nullopt));
+             const std::optional<LiveJob> live = jobs.live(row.id);
+             const std::optional<JobRow> now_row = store.get(row.id);
+             send_json(res, 200, status_document(now_row.value_or(row), live));
              return;
            }
            case JobManager::SubmitResult::conflict: {

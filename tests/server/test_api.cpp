@@ -72,17 +72,20 @@ TEST_CASE("the status goes queued -> running -> succeeded with monotone progress
   CHECK_FALSE(done["links"].contains("cancel"));
 }
 
-TEST_CASE("ETag and If-None-Match give 304; wait_s holds until the stage changes") {
+TEST_CASE("ETag and If-None-Match give 304, wait_s holds until the stage changes") {
   TempDir dir;
   ScriptedEngine engine;
   TestServer srv(dir.file("jobs.db"), scripted(engine));
   auto c = srv.client();
   const std::string id = submit(c);
   REQUIRE(eventually([&] { return status(c, id)["progress"]["stage"] == "shearing"; }));
-  auto first = c.Get("/v1/jobs/" + id);
-  REQUIRE(first);
-  const std::string etag = first->get_header_value("ETag");
-  CHECK_FALSE(etag.empty());
+  // The engine now waits; once its progress row is written the document stays the same.
+  std::string etag;
+  REQUIRE(eventually([&] {
+    const std::string before = etag;
+    etag = c.Get("/v1/jobs/" + id)->get_header_value("ETag");
+    return !etag.empty() && etag == before;
+  }));
   auto again = c.Get("/v1/jobs/" + id, {{"If-None-Match", etag}});
   REQUIRE(again);
   CHECK(again->status == 304);
@@ -108,7 +111,7 @@ TEST_CASE("ETag and If-None-Match give 304; wait_s holds until the stage changes
   CHECK(problem_type(bad) == "/problems/invalid-query");
 }
 
-TEST_CASE("malformed JSON is 400; an invalid spec is 422 with JSON pointers; nothing is stored") {
+TEST_CASE("malformed JSON is 400, an invalid spec is 422 with JSON pointers, nothing is stored") {
   TempDir dir;
   ScriptedEngine engine;
   TestServer srv(dir.file("jobs.db"), scripted(engine));
@@ -300,7 +303,7 @@ TEST_CASE("idempotency: the same key and body give one job, another body 409") {
   engine.release = true;
 }
 
-TEST_CASE("cancel: a queued job at once, a running one frees its worker; finished ones 409") {
+TEST_CASE("cancel: a queued job at once, a running one frees its worker, finished ones are 409") {
   TempDir dir;
   ScriptedEngine engine;
   TestServer srv(dir.file("jobs.db"), scripted(engine, 1));
@@ -567,11 +570,15 @@ TEST_CASE("metrics in Prometheus text format count jobs and requests") {
   CHECK(r->get_header_value("Content-Type").rfind("text/plain", 0) == 0);
   CHECK(r->body.find("shearbox_jobs{status=\"succeeded\"} 1") != std::string::npos);
   CHECK(r->body.find("shearbox_queue_depth 0") != std::string::npos);
-  CHECK(r->body.find(
-            "shearbox_http_requests_total{method=\"POST\",route=\"/v1/jobs\",status=\"201\"} 1") !=
-        std::string::npos);
-  CHECK(r->body.find("route=\"/v1/jobs/{id}\"") != std::string::npos);
   CHECK(r->body.find("shearbox_engine_runs_total{outcome=\"succeeded\"} 1") != std::string::npos);
+  // A request is counted once its answer has been sent, so look until it shows.
+  CHECK(eventually([&] {
+    const std::string m = c.Get("/metrics")->body;
+    return m.find(
+               "shearbox_http_requests_total{method=\"POST\",route=\"/v1/jobs\",status=\"201\"} "
+               "1") != std::string::npos &&
+           m.find("route=\"/v1/jobs/{id}\"") != std::string::npos;
+  }));
 }
 
 TEST_CASE("presets are served as full specs") {

@@ -146,7 +146,7 @@ TEST_CASE("RFC 3339 timestamps are normalised to fixed-width UTC") {
   CHECK(normalise_rfc3339(now) == now);
 }
 
-TEST_CASE("job ids are 16 hex digits and distinct; other strings are not ids") {
+TEST_CASE("job ids are 16 hex digits and distinct, other strings are not ids") {
   std::set<std::string> ids;
   for (int k = 0; k < 1000; ++k) {
     const std::string id = new_job_id();
