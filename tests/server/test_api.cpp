@@ -2,6 +2,7 @@
 // that busy workers, full queues and cancellation are under the test's control.
 #include <set>
 
+#include "server/sqlite.hpp"
 #include "support.hpp"
 
 using namespace shearbox;
@@ -648,4 +649,29 @@ TEST_CASE("the finish policy lets a running job finish on shutdown") {
   server::Store store(dir.file("jobs.db"), 1);
   CHECK(store.get(id)->status == "succeeded");
   CHECK(store.result(id, "curves_csv").has_value());
+}
+
+TEST_CASE("an exception in a handler is a 500 problem document that leaks nothing") {
+  TempDir dir;
+  ScriptedEngine engine;
+  engine.release = true;
+  TestServer srv(dir.file("jobs.db"), scripted(engine));
+  auto c = srv.client();
+  const std::string id = submit(c);
+  REQUIRE(eventually([&] { return has_status(c, id, "succeeded"); }));
+  {
+    // Damage a stored section behind the server's back: parsing it throws in the handler.
+    server::Connection db(dir.file("jobs.db"), false, 5000);
+    db.prepare("UPDATE results SET content = '{\"broken' WHERE job_id = ?1 AND section = ?2")
+        .bind(1, id)
+        .bind(2, "parameters")
+        .run();
+  }
+  const auto r = c.Get("/v1/jobs/" + id + "/parameters");
+  REQUIRE(r);
+  CHECK(r->status == 500);
+  CHECK(problem_type(r) == "/problems/internal");
+  CHECK(r->body.find("parse") == std::string::npos);
+  CHECK_FALSE(r->has_header("EXCEPTION_WHAT"));
+  CHECK(c.Get("/v1/jobs/" + id + "/curves")->status == 200);  // and it goes on serving
 }
