@@ -13,7 +13,10 @@ json problem(int status, const std::string& type, const std::string& title,
 
 void send_problem(httplib::Response& res, const json& p) {
   res.status = p.value("status", 500);
-  res.set_content(p.dump(2) + "\n", "application/problem+json");
+  // Replace, not throw, on invalid UTF-8: a problem may quote the client's own bad bytes (a
+  // parse error's "last read", an unknown preset name), and that must stay a 4xx answer.
+  res.set_content(p.dump(2, ' ', false, json::error_handler_t::replace) + "\n",
+                  "application/problem+json");
 }
 
 void send_problem(httplib::Response& res, int status, const std::string& type,
@@ -23,7 +26,8 @@ void send_problem(httplib::Response& res, int status, const std::string& type,
 
 void send_json(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump(2) + "\n", "application/json");
+  res.set_content(body.dump(2, ' ', false, json::error_handler_t::replace) + "\n",
+                  "application/json");
 }
 
 bool is_terminal(const std::string& s) {
