@@ -53,6 +53,10 @@ set_tests_properties(server_engine_tests PROPERTIES TIMEOUT 900)
 add_test(NAME server_kill_restart
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/kill_restart.sh $<TARGET_FILE:shearbox>)
 set_tests_properties(server_kill_restart PROPERTIES TIMEOUT 900)
+# Twenty SIGKILLs at random points (queued, running, writing results): nothing lost or partial.
+add_test(NAME server_crash_rounds
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/crash_rounds.sh $<TARGET_FILE:shearbox> 20)
+set_tests_properties(server_crash_rounds PROPERTIES TIMEOUT 1200)
 add_test(NAME server_help COMMAND shearbox serve --help)
 set_tests_properties(server_help PROPERTIES PASS_REGULAR_EXPRESSION "SHEARBOX_PORT.*SHEARBOX_DB")
 add_test(NAME server_bad_flag COMMAND shearbox serve --workers zero)
