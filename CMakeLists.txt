@@ -8,6 +8,7 @@ endif()
 
 option(SHEARBOX_WERROR "Treat compiler warnings as errors" OFF)
 option(SHEARBOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SHEARBOX_TSAN "Build with ThreadSanitizer (the queue, workers and thread team)" OFF)
 option(SHEARBOX_BUILD_TESTS "Build the doctest suite" ON)
 option(SHEARBOX_BUILD_BENCH "Build the benchmarks" ON)
 
@@ -43,6 +44,11 @@ if(SHEARBOX_SANITIZE)
   target_compile_options(shearbox_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                   -fno-sanitize-recover=undefined)
   target_link_options(shearbox_flags INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(shearbox_flags INTERFACE SHEARBOX_SANITIZED=1)
+endif()
+if(SHEARBOX_TSAN)
+  target_compile_options(shearbox_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(shearbox_flags INTERFACE -fsanitize=thread)
   target_compile_definitions(shearbox_flags INTERFACE SHEARBOX_SANITIZED=1)
 endif()
 
