@@ -124,7 +124,11 @@ TEST_CASE("life cycle with the engine: monotone progress, every result route, hi
   }
   const auto fields = c.Get(base + "/fields");
   if (fields->status == 200) {
-    for (const json& s : json::parse(fields->body)["snapshots"])
+    // The parsed document must outlive the loop (a range-for over a temporary's member would
+    // read freed memory in C++20: found by TSan).
+    const json listing = json::parse(fields->body);
+    REQUIRE(listing["snapshots"].size() > 0);
+    for (const json& s : listing["snapshots"])
       CHECK(c.Get(s["link"].get<std::string>())->status == 200);
   }
 
