@@ -107,6 +107,10 @@ void Service::install() {
   svr.set_payload_max_length(config_.max_body_bytes);
   svr.set_keep_alive_max_count(20);
   svr.set_keep_alive_timeout(5);
+  // Headers and body leave in separate writes; with Nagle on, the body waits for the client's
+  // delayed ACK (~40 ms on Linux): measured p50 44 ms on the status route before, see
+  // docs/BENCHMARKS.md.
+  svr.set_tcp_nodelay(true);
   svr.set_read_timeout(10);
   svr.set_write_timeout(10);
 
