@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "contact_law.hpp"
+#include "wall_contact.hpp"
 #include "world.hpp"
 
 namespace shearbox {
@@ -49,23 +50,14 @@ void World::contact_samples(std::vector<ContactSample>& out) const {
       if (!g.owns || g.dx * g.dx + g.dy * g.dy >= ri * ri) continue;
       const std::int32_t b = features[wall_pairs_.other[k]].body;
       const WallBody& body = bodies[static_cast<std::size_t>(b)];
-      const double dist = std::sqrt(g.dx * g.dx + g.dy * g.dy);
-      const double nx = g.dx / dist, ny = g.dy / dist, delta = ri - dist, ai = ri - 0.5 * delta;
-      const double cx = p.x[i] + ai * nx, cy = p.y[i] + ai * ny;
-      const double rx = cx - body.position.x, ry = cy - body.position.y;
-      const double dvx = body.velocity.x - body.omega * ry - p.vx[i];
-      const double dvy = body.velocity.y + body.omega * rx - p.vy[i];
-      ContactKinematics kin;
-      kin.delta = delta;
-      kin.r_star = ri;
-      kin.m_star = p.mass[i];
-      kin.vn = dvx * nx + dvy * ny;
-      kin.vt = -dvx * ny + dvy * nx - p.omega[i] * ai;
+      const WallContactFrame w =
+          wall_contact_frame(body, g, p.x[i], p.y[i], p.vx[i], p.vy[i], p.omega[i], ri, p.mass[i]);
       // A contact handed from a face to a vertex this step keeps its spring on the entry that
       // owned it; an entry that was not touching starts from zero, as the step would.
       double spring = wall_pairs_.touching[k] ? wall_pairs_.ft[k] : 0.0;
-      const ContactForce f = hertz_mindlin(wall_coef_, kin, 0.0, spring);
-      out.push_back({i, -1 - b, {cx, cy}, {nx, ny}, {ai * nx, ai * ny}, f.fn, f.ft});
+      const ContactForce f = hertz_mindlin(wall_coef_, w.kin, 0.0, spring);
+      out.push_back(
+          {i, -1 - b, {w.cx, w.cy}, {w.nx, w.ny}, {w.ai * w.nx, w.ai * w.ny}, f.fn, f.ft});
     }
   }
 }

@@ -7,6 +7,7 @@
 
 #include "contact_law.hpp"
 #include "errors.hpp"
+#include "wall_contact.hpp"
 
 namespace shearbox {
 
@@ -409,20 +410,8 @@ void World::wall_forces(int t) {
       list.touching[k] = 1;
       const std::int32_t b = features[list.other[k]].body;
       const WallBody& body = bodies[static_cast<std::size_t>(b)];
-      const double dist = std::sqrt(g.dx * g.dx + g.dy * g.dy);
-      const double nx = g.dx / dist, ny = g.dy / dist, delta = ri - dist;
-      const double ai = ri - 0.5 * delta;
-      const double cx = xi + ai * nx, cy = yi + ai * ny;  // contact point
-      const double rx = cx - body.position.x, ry = cy - body.position.y;
-      // Wall velocity at the contact point, rotation included (physics.md §2.2).
-      const double dvx = body.velocity.x - body.omega * ry - p.vx[i];
-      const double dvy = body.velocity.y + body.omega * rx - p.vy[i];
-      ContactKinematics kin;
-      kin.delta = delta;
-      kin.r_star = ri;
-      kin.m_star = p.mass[i];
-      kin.vn = dvx * nx + dvy * ny;
-      kin.vt = -dvx * ny + dvy * nx - p.omega[i] * ai;
+      const auto [nx, ny, delta, ai, cx, cy, rx, ry, kin] =
+          wall_contact_frame(body, g, xi, yi, p.vx[i], p.vy[i], p.omega[i], ri, p.mass[i]);
       const double s_old = list.ft[k];
       const ContactForce f = hertz_mindlin(c, kin, dt, list.ft[k]);
       if constexpr (Energy) {

@@ -1,0 +1,48 @@
+// A disk against a wall feature: the contact frame, the contact point and the kinematics the
+// contact law needs, shared by the force pass and the measurements (world.cpp,
+// contact_samples.cpp).
+#pragma once
+
+#include <cmath>
+
+#include "contact_law.hpp"
+#include "walls.hpp"
+
+namespace shearbox {
+
+struct WallContactFrame {
+  double nx, ny;  // unit normal from the disk's centre towards the wall
+  double delta;   // overlap (unit: m)
+  double ai;      // lever arm r - delta/2: the contact point lies mid-way through the overlap
+  double cx, cy;  // contact point (unit: m)
+  double rx, ry;  // contact point relative to the body's reference point (unit: m)
+  ContactKinematics kin;
+};
+
+// g: the feature's closest point relative to the disk's centre, owned and within the radius.
+// The wall's velocity at the contact point includes its rotation (physics.md §2.2); R* = r and
+// m* = m against a rigid wall.
+inline WallContactFrame wall_contact_frame(const WallBody& body, const FeatureContact& g, double xi,
+                                           double yi, double vxi, double vyi, double wi, double ri,
+                                           double mi) {
+  WallContactFrame w;
+  const double dist = std::sqrt(g.dx * g.dx + g.dy * g.dy);
+  w.nx = g.dx / dist;
+  w.ny = g.dy / dist;
+  w.delta = ri - dist;
+  w.ai = ri - 0.5 * w.delta;
+  w.cx = xi + w.ai * w.nx;
+  w.cy = yi + w.ai * w.ny;
+  w.rx = w.cx - body.position.x;
+  w.ry = w.cy - body.position.y;
+  const double dvx = body.velocity.x - body.omega * w.ry - vxi;
+  const double dvy = body.velocity.y + body.omega * w.rx - vyi;
+  w.kin.delta = w.delta;
+  w.kin.r_star = ri;
+  w.kin.m_star = mi;
+  w.kin.vn = dvx * w.nx + dvy * w.ny;
+  w.kin.vt = -dvx * w.ny + dvy * w.nx - wi * w.ai;
+  return w;
+}
+
+}  // namespace shearbox
