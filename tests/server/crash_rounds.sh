@@ -15,16 +15,23 @@ source "$(dirname "$0")/server_lib.sh"
 # The smallest box the spec allows: a job takes well under a second in Release.
 spec='{"preset":"D","specimen":{"box_length_mm":9,"box_height_mm":9},"test":{"max_displacement_mm":0.2},"analysis":{"window_height_mm":4.5,"snapshots_mm":[0.2]}}'
 
-# Results are all there (succeeded) or none are (anything else).
+# Results are all there (succeeded) or none are (anything else). A job may finish between two
+# requests, so each section is read between two looks at the status: a section present means
+# the job has succeeded by the second look; a section missing means it had not by the first.
 check_whole() {  # check_whole ID
-  http GET "/v1/jobs/$1"
-  local s
-  s=$(field status)
-  local want=409
-  [ "$s" = succeeded ] && want=200
+  local before after code
   for section in curves parameters bands fields columns; do
+    http GET "/v1/jobs/$1"
+    before=$(field status)
     http GET "/v1/jobs/$1/$section"
-    [ "$HTTP_STATUS" = "$want" ] || fail "job $1 ($s): /$section answered $HTTP_STATUS, not $want"
+    code=$HTTP_STATUS
+    http GET "/v1/jobs/$1"
+    after=$(field status)
+    case "$code" in
+      200) [ "$after" = succeeded ] || fail "job $1 ($after): /$section is there before success" ;;
+      409) [ "$before" != succeeded ] || fail "job $1 succeeded but /$section is missing" ;;
+      *) fail "job $1: /$section answered $code" ;;
+    esac
   done
 }
 
