@@ -43,21 +43,35 @@ inline double cap_spring_dashpot(double& spring, double dashpot, double limit) {
 }
 
 // Hertz–Mindlin with viscous dashpots and Coulomb limit; updates the tangential history
-// `ft_spring`.
-inline ContactForce hertz_mindlin(const ContactCoefficients& c, const ContactKinematics& k,
-                                  double dt, double& ft_spring) {
-  const double a = std::sqrt(k.r_star * k.delta);   // contact half-width, sqrt(R* delta)
+// `ft_spring`. `a` = sqrt(R* delta) and `damp` = sqrt(m* a) are the two square roots of the law,
+// passed in so that a caller can compute them for many contacts in one independent pass.
+// Frictional = false (a friction coefficient of 0, e.g. the frictionless consolidation of the
+// dense presets) keeps no tangential history: the Coulomb limit is 0, so the force is 0 whatever
+// the spring would hold (physics.md §2.1).
+template <bool Frictional = true>
+inline ContactForce hertz_mindlin_at(const ContactCoefficients& c, const ContactKinematics& k,
+                                     double a, double damp, double dt, double& ft_spring) {
   const double kn = c.kn_coef * a;                  // kn = 2 E* sqrt(R* delta)
   const double kt = c.kt_coef * a;                  // kt = 8 G* sqrt(R* delta)
   const double fn_el = (2.0 / 3.0) * kn * k.delta;  // (4/3) E* sqrt(R*) delta^(3/2)
-  const double damp = std::sqrt(k.m_star * a);      // sqrt(m* sqrt(R* delta))
   // Normal: vn > 0 when separating, so the dashpot adds to the repulsion on approach. No tension.
   const double cn = c.cn_coef * damp;
   const double fn = std::max(0.0, fn_el - cn * k.vn);
+  if constexpr (!Frictional) {
+    ft_spring = 0.0;
+    return {fn, 0.0, kn, kt, cn};
+  }
   // Tangential: incremental spring (a scalar along t rotates with the contact frame in 2D).
   ft_spring += kt * k.vt * dt;
   const double ft = cap_spring_dashpot(ft_spring, c.ct_coef * damp * k.vt, c.friction * fn);
   return {fn, ft, kn, kt, cn};
+}
+
+template <bool Frictional = true>
+inline ContactForce hertz_mindlin(const ContactCoefficients& c, const ContactKinematics& k,
+                                  double dt, double& ft_spring) {
+  const double a = std::sqrt(k.r_star * k.delta);  // contact half-width, sqrt(R* delta)
+  return hertz_mindlin_at<Frictional>(c, k, a, std::sqrt(k.m_star * a), dt, ft_spring);
 }
 
 // Rolling resistance, elastic–plastic spring–dashpot (Ai et al. 2011 model C), physics.md §2.4.

@@ -11,6 +11,11 @@
 
 namespace shearbox {
 
+namespace {
+// Rows per block of the pair pass: its per-block contact buffers stay in L1.
+constexpr std::uint32_t kPairBlockRows = 64;
+}  // namespace
+
 // Per-thread output of the force pass and the integration pass. Threads never share a line.
 struct alignas(64) World::ThreadScratch {
   std::vector<double> fx, fy, torque;  // force buffer of threads t > 0
@@ -20,6 +25,10 @@ struct alignas(64) World::ThreadScratch {
   };
   std::vector<BodyLoad> body;
   std::vector<FeatureContact> geometry;  // wall entries of one particle row
+  // The touching pair entries of one block of rows (pair_forces): entry, row, distance, a,
+  // damping scale. Sized at each list build to the largest block.
+  std::vector<std::uint32_t> touch_entry, touch_row;
+  std::vector<double> touch_d, touch_a, touch_damp;
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
   std::int64_t pair_contacts = 0, wall_contacts = 0;
   double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
@@ -107,6 +116,25 @@ void World::prepare() {
   walls_.update_features();
   search_.build(p, walls_, skin_, config_.domain_lo, config_.domain_hi, rolling_, steps_, pairs_,
                 wall_pairs_);
+  // Per-entry constants of the pair law, fixed between builds (radii and masses change only
+  // through invalidate()): they take three divisions per contact out of the force pass, whose
+  // divider unit (shared by sqrt and div) is its bottleneck (docs/BENCHMARKS.md).
+  const std::size_t entries = pairs_.entries();
+  pair_r_star_.resize(entries);
+  pair_m_star_.resize(entries);
+  pair_inv_r_min_.resize(entries);
+  pair_i_roll_.resize(rolling_ ? entries : 0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
+      const std::uint32_t j = pairs_.other[k];
+      const double ri = p.radius[i], rj = p.radius[j], mi = p.mass[i], mj = p.mass[j];
+      pair_r_star_[k] = ri * rj / (ri + rj);
+      pair_m_star_[k] = mi * mj / (mi + mj);
+      pair_inv_r_min_[k] = 1.0 / std::min(ri, rj);
+      // I_r: disks rolling about their contact point, I + m r^2 = 1.5 m r^2 (Ai et al. 2011).
+      if (rolling_)
+        pair_i_roll_[k] = 1.0 / (1.0 / (1.5 * mi * ri * ri) + 1.0 / (1.5 * mj * rj * rj));
+    }
   x_built_ = p.x;
   y_built_ = p.y;
   max_drift2_ = 0.0;
@@ -126,6 +154,15 @@ void World::prepare() {
       ++i;
     row_begin_[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(i);
   }
+  // The largest number of pair entries in one block of rows, over every thread's blocks.
+  std::size_t block_entries = 1;
+  for (int t = 0; t < threads; ++t)
+    for (std::uint32_t b = row_begin_[static_cast<std::size_t>(t)];
+         b < row_begin_[static_cast<std::size_t>(t) + 1]; b += kPairBlockRows) {
+      const std::uint32_t e =
+          std::min(row_begin_[static_cast<std::size_t>(t) + 1], b + kPairBlockRows);
+      block_entries = std::max<std::size_t>(block_entries, pairs_.start[e] - pairs_.start[b]);
+    }
   for (std::size_t t = 0; t < scratch_.size(); ++t) {
     ThreadScratch& s = scratch_[t];
     if (t > 0) {
@@ -134,6 +171,11 @@ void World::prepare() {
       s.torque.assign(n, 0.0);
     }
     s.body.assign(walls_.bodies().size(), {});
+    s.touch_entry.resize(block_entries);
+    s.touch_row.resize(block_entries);
+    s.touch_d.resize(block_entries);
+    s.touch_a.resize(block_entries);
+    s.touch_damp.resize(block_entries);
   }
   if (dt_ == 0.0)
     dt_ = config_.time_step.fixed > 0.0 ? config_.time_step.fixed
@@ -242,26 +284,34 @@ void World::forces(int t) {
     std::fill(particles_.torque.begin(), particles_.torque.end(), 0.0);
   }
   s.d_normal = s.d_tangential = s.d_rolling = 0.0;
-  // Rolling and energy tracking are compile-time switches of the contact loops: off means the
-  // code is not there (physics.md §2.4: no cost when rolling is off).
+  // Rolling, energy tracking and friction are compile-time switches of the contact loops: off
+  // means the code is not there (physics.md §2.4: no cost when rolling is off; no tangential
+  // history without friction).
   if (rolling_) {
-    if (energy_on_) {
-      pair_forces<true, true>(t);
-      wall_forces<true, true>(t);
-    } else {
-      pair_forces<true, false>(t);
-      wall_forces<true, false>(t);
-    }
+    if (energy_on_)
+      contact_passes<true, true>(t);
+    else
+      contact_passes<true, false>(t);
   } else if (energy_on_) {
-    pair_forces<false, true>(t);
-    wall_forces<false, true>(t);
+    contact_passes<false, true>(t);
   } else {
-    pair_forces<false, false>(t);
-    wall_forces<false, false>(t);
+    contact_passes<false, false>(t);
   }
 }
 
 template <bool Rolling, bool Energy>
+void World::contact_passes(int t) {
+  if (pair_coef_.friction > 0.0)
+    pair_forces<Rolling, Energy, true>(t);
+  else
+    pair_forces<Rolling, Energy, false>(t);
+  if (wall_coef_.friction > 0.0)
+    wall_forces<Rolling, Energy, true>(t);
+  else
+    wall_forces<Rolling, Energy, false>(t);
+}
+
+template <bool Rolling, bool Energy, bool Frictional>
 void World::pair_forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
@@ -274,43 +324,88 @@ void World::pair_forces(int t) {
   const double* const vy = p.vy.data();
   const double* const w = p.omega.data();
   const double* const r = p.radius.data();
-  const double* const m = p.mass.data();
   const std::uint32_t* const start = pairs_.start.data();
   const std::uint32_t* const other = pairs_.other.data();
+  const double* const r_star = pair_r_star_.data();
+  const double* const m_star = pair_m_star_.data();
+  const double* const inv_r_min = pair_inv_r_min_.data();
   double* const ft = pairs_.ft.data();
   double* const mr = pairs_.mr.data();
+  // Contacts of the current block of rows (ThreadScratch::touching).
+  std::uint32_t* __restrict const ck = s.touch_entry.data();
+  std::uint32_t* __restrict const ci = s.touch_row.data();
+  double* __restrict const cd = s.touch_d.data();
+  double* __restrict const ca = s.touch_a.data();
+  double* __restrict const cdamp = s.touch_damp.data();
   const ContactCoefficients c = pair_coef_;
   const double dt = dt_;
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
   double d_normal = 0.0, d_tangential = 0.0, d_rolling = 0.0;
   std::int64_t contacts = 0;
 
-  const std::uint32_t end = row_begin_[static_cast<std::size_t>(t) + 1];
-  for (std::uint32_t i = row_begin_[static_cast<std::size_t>(t)]; i < end; ++i) {
-    const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], wi = w[i], ri = r[i], mi = m[i];
-    double fxi = 0.0, fyi = 0.0, tqi = 0.0;
-    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
-      const std::uint32_t j = other[k];
-      const double dx = x[j] - xi, dy = y[j] - yi, rj = r[j], rs = ri + rj;
-      const double d2 = dx * dx + dy * dy;
-      if (d2 >= rs * rs) {  // apart: the history ends with the contact (physics.md §2.1)
-        ft[k] = 0.0;
-        if constexpr (Rolling) mr[k] = 0.0;
-        continue;
+  // Rows go in blocks of three passes. The law needs three dependent square roots per contact
+  // (distance, sqrt(R* delta), sqrt(m* a)); inside one long loop body their latency serialises
+  // the contacts, so the roots get a short loop of their own whose iterations are independent.
+  const std::uint32_t row_end = row_begin_[static_cast<std::size_t>(t) + 1];
+  for (std::uint32_t row0 = row_begin_[static_cast<std::size_t>(t)]; row0 < row_end;) {
+    const std::uint32_t row1 = std::min(row_end, row0 + kPairBlockRows);
+    // Pass 1: which entries touch.
+    std::uint32_t n = 0;
+    for (std::uint32_t i = row0; i < row1; ++i) {
+      const double xi = x[i], yi = y[i], ri = r[i];
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+        const std::uint32_t j = other[k];
+        const double dx = x[j] - xi, dy = y[j] - yi, rs = ri + r[j];
+        const double d2 = dx * dx + dy * dy;
+        if (d2 >= rs * rs) {  // apart: the history ends with the contact (physics.md §2.1)
+          ft[k] = 0.0;
+          if constexpr (Rolling) mr[k] = 0.0;
+          continue;
+        }
+        ck[n] = k;
+        ci[n] = i;
+        cd[n] = d2;
+        ca[n] = rs;
+        ++n;
       }
-      const double d = std::sqrt(d2), inv_d = 1.0 / d;
-      const double nx = dx * inv_d, ny = dy * inv_d, delta = rs - d, mj = m[j];
+    }
+    // Pass 2: the square roots (distance, overlap, contact half-width a, damping scale).
+    for (std::uint32_t q = 0; q < n; ++q) {
+      const double d = std::sqrt(cd[q]);
+      const double a = std::sqrt(r_star[ck[q]] * (ca[q] - d));
+      cd[q] = d;
+      ca[q] = a;
+      cdamp[q] = std::sqrt(m_star[ck[q]] * a);
+    }
+    // Pass 3: forces, in row order as one loop would give them (results do not depend on the
+    // block size).
+    std::uint32_t i = row0;
+    double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], wi = w[i], ri = r[i];
+    double fxi = 0.0, fyi = 0.0, tqi = 0.0;
+    for (std::uint32_t q = 0; q < n; ++q) {
+      if (ci[q] != i) {
+        fx[i] += fxi;
+        fy[i] += fyi;
+        tq[i] += tqi;
+        fxi = fyi = tqi = 0.0;
+        i = ci[q];
+        xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], wi = w[i], ri = r[i];
+      }
+      const std::uint32_t k = ck[q], j = other[k];
+      const double dx = x[j] - xi, dy = y[j] - yi, rj = r[j];
+      const double d = cd[q], inv_d = 1.0 / d;
+      const double nx = dx * inv_d, ny = dy * inv_d, delta = ri + rj - d;
       // Contact point mid-way through the overlap: lever arms r - delta/2.
       const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
       const double dvx = vx[j] - vxi, dvy = vy[j] - vyi;
       ContactKinematics kin;
       kin.delta = delta;
-      kin.r_star = ri * rj / rs;
-      kin.m_star = mi * mj / (mi + mj);
+      kin.r_star = r_star[k];
+      kin.m_star = m_star[k];
       kin.vn = dvx * nx + dvy * ny;
       kin.vt = -dvx * ny + dvy * nx - (wi * ai + w[j] * aj);
       const double s_old = ft[k];
-      const ContactForce f = hertz_mindlin(c, kin, dt, ft[k]);
+      const ContactForce f = hertz_mindlin_at<Frictional>(c, kin, ca[q], cdamp[q], dt, ft[k]);
       if constexpr (Energy) {
         d_normal += normal_dissipation((2.0 / 3.0) * f.kn * delta, f.fn, kin.vn, dt);
         d_tangential += tangential_dissipation(f.ft, kin.vt, s_old, ft[k], f.kt, dt);
@@ -325,11 +420,9 @@ void World::pair_forces(int t) {
       tqi += ai * f.ft;
       tq[j] += aj * f.ft;
       if constexpr (Rolling) {
-        // I_r: disks rolling about their contact point, I + m r^2 = 1.5 m r^2 (Ai et al. 2011).
-        const double i_roll = 1.0 / (1.0 / (1.5 * mi * ri * ri) + 1.0 / (1.5 * mj * rj * rj));
         const double m_old = mr[k];
         const double mroll =
-            rolling_moment(c, kin.r_star, f.kt, f.fn, i_roll, wi - w[j], dt, mr[k]);
+            rolling_moment(c, kin.r_star, f.kt, f.fn, pair_i_roll_[k], wi - w[j], dt, mr[k]);
         if constexpr (Energy)
           d_rolling += rolling_dissipation(mroll, wi - w[j], m_old, mr[k],
                                            f.kt * kin.r_star * kin.r_star, dt);
@@ -337,13 +430,14 @@ void World::pair_forces(int t) {
         tq[j] -= mroll;
       }
       k_max = std::max(k_max, std::max(f.kn, f.kt));
-      overlap_max = std::max(overlap_max, delta / std::min(ri, rj));
+      overlap_max = std::max(overlap_max, delta * inv_r_min[k]);
       fn_sum += f.fn;
-      ++contacts;
     }
     fx[i] += fxi;
     fy[i] += fyi;
     tq[i] += tqi;
+    contacts += n;
+    row0 = row1;
   }
   s.k_max = std::max(s.k_max, k_max);
   s.overlap_max = std::max(s.overlap_max, overlap_max);
@@ -356,7 +450,7 @@ void World::pair_forces(int t) {
   }
 }
 
-template <bool Rolling, bool Energy>
+template <bool Rolling, bool Energy, bool Frictional>
 void World::wall_forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
@@ -413,7 +507,7 @@ void World::wall_forces(int t) {
       const auto [nx, ny, delta, ai, cx, cy, rx, ry, kin] =
           wall_contact_frame(body, g, xi, yi, p.vx[i], p.vy[i], p.omega[i], ri, p.mass[i]);
       const double s_old = list.ft[k];
-      const ContactForce f = hertz_mindlin(c, kin, dt, list.ft[k]);
+      const ContactForce f = hertz_mindlin<Frictional>(c, kin, dt, list.ft[k]);
       if constexpr (Energy) {
         s.d_normal += normal_dissipation((2.0 / 3.0) * f.kn * delta, f.fn, kin.vn, dt);
         s.d_tangential += tangential_dissipation(f.ft, kin.vt, s_old, list.ft[k], f.kt, dt);
@@ -447,56 +541,90 @@ void World::wall_forces(int t) {
 }
 
 void World::integrate(int t) {
+  // Sum the other threads' buffers in thread order (deterministic), clearing them for the next
+  // step; p.fx then holds the whole contact force of the step.
+  Particles& p = particles_;
+  const std::uint32_t begin = row_begin_[static_cast<std::size_t>(t)],
+                      end = row_begin_[static_cast<std::size_t>(t) + 1];
+  for (std::size_t u = 1; u < scratch_.size(); ++u) {
+    ThreadScratch& o = scratch_[u];
+    for (std::uint32_t i = begin; i < end; ++i) {
+      p.fx[i] += o.fx[i];
+      p.fy[i] += o.fy[i];
+      p.torque[i] += o.torque[i];
+      o.fx[i] = o.fy[i] = o.torque[i] = 0.0;
+    }
+  }
+  const bool applied = p.has_applied_loads, damped = config_.local_damping > 0.0;
+  if (applied) {
+    if (damped)
+      integrate_rows<true, true>(t);
+    else
+      integrate_rows<true, false>(t);
+  } else if (damped) {
+    integrate_rows<false, true>(t);
+  } else {
+    integrate_rows<false, false>(t);
+  }
+}
+
+template <bool Applied, bool Damped>
+void World::integrate_rows(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
   const double dt = dt_;
   const double alpha = config_.local_damping;
   const Vec2 g = config_.gravity;
-  const bool applied = p.has_applied_loads;
+  // Raw pointers: the pass streams ~15 arrays, and the compiler keeps them in registers only
+  // when it can see that the stores do not move the vectors.
+  double* __restrict const x = p.x.data();
+  double* __restrict const y = p.y.data();
+  double* __restrict const th = p.theta.data();
+  double* __restrict const vx = p.vx.data();
+  double* __restrict const vy = p.vy.data();
+  double* __restrict const w = p.omega.data();
+  const double* __restrict const fx = p.fx.data();
+  const double* __restrict const fy = p.fy.data();
+  const double* __restrict const tq = p.torque.data();
+  const double* __restrict const m = p.mass.data();
+  const double* __restrict const inv_m = p.inv_mass.data();
+  const double* __restrict const inv_i = p.inv_inertia.data();
+  const double* __restrict const r = p.radius.data();
+  const double* __restrict const xb = x_built_.data();
+  const double* __restrict const yb = y_built_.data();
   double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
   const std::uint32_t end = row_begin_[static_cast<std::size_t>(t) + 1];
   for (std::uint32_t i = row_begin_[static_cast<std::size_t>(t)]; i < end; ++i) {
-    // Sum the other threads' buffers in thread order (deterministic), clearing them for the next
-    // step; p.fx then holds the whole contact force of the step.
-    double fxi = p.fx[i], fyi = p.fy[i], tqi = p.torque[i];
-    for (std::size_t u = 1; u < scratch_.size(); ++u) {
-      ThreadScratch& o = scratch_[u];
-      fxi += o.fx[i];
-      fyi += o.fy[i];
-      tqi += o.torque[i];
-      o.fx[i] = o.fy[i] = o.torque[i] = 0.0;
-    }
-    p.fx[i] = fxi;
-    p.fy[i] = fyi;
-    p.torque[i] = tqi;
-    if (applied) {
+    double fxi = fx[i], fyi = fy[i], tqi = tq[i];
+    if constexpr (Applied) {
       fxi += p.applied_fx[i];
       fyi += p.applied_fy[i];
       tqi += p.applied_torque[i];
     }
-    const double m = p.mass[i];
-    fxi += m * g.x;
-    fyi += m * g.y;
-    if (alpha > 0.0) {  // PFC local damping: F -= alpha |F| sign(v), per component
-      fxi -= alpha * std::abs(fxi) * (p.vx[i] > 0.0 ? 1.0 : (p.vx[i] < 0.0 ? -1.0 : 0.0));
-      fyi -= alpha * std::abs(fyi) * (p.vy[i] > 0.0 ? 1.0 : (p.vy[i] < 0.0 ? -1.0 : 0.0));
-      tqi -= alpha * std::abs(tqi) * (p.omega[i] > 0.0 ? 1.0 : (p.omega[i] < 0.0 ? -1.0 : 0.0));
+    const double mi = m[i];
+    fxi += mi * g.x;
+    fyi += mi * g.y;
+    if constexpr (Damped) {  // PFC local damping: F -= alpha |F| sign(v), per component
+      fxi -= alpha * std::abs(fxi) * (vx[i] > 0.0 ? 1.0 : (vx[i] < 0.0 ? -1.0 : 0.0));
+      fyi -= alpha * std::abs(fyi) * (vy[i] > 0.0 ? 1.0 : (vy[i] < 0.0 ? -1.0 : 0.0));
+      tqi -= alpha * std::abs(tqi) * (w[i] > 0.0 ? 1.0 : (w[i] < 0.0 ? -1.0 : 0.0));
     }
     // Semi-implicit Euler (physics.md §2.3): velocities first, then positions with them.
-    const double vxi = p.vx[i] + fxi * p.inv_mass[i] * dt;
-    const double vyi = p.vy[i] + fyi * p.inv_mass[i] * dt;
-    const double wi = p.omega[i] + tqi * p.inv_inertia[i] * dt;
-    p.vx[i] = vxi;
-    p.vy[i] = vyi;
-    p.omega[i] = wi;
-    p.x[i] += vxi * dt;
-    p.y[i] += vyi * dt;
-    p.theta[i] += wi * dt;
-    const double v2 = vxi * vxi + vyi * vyi, ri = p.radius[i];
-    kinetic += 0.5 * m * (v2 + 0.5 * ri * ri * wi * wi);  // I = m r^2 / 2
+    const double vxi = vx[i] + fxi * inv_m[i] * dt;
+    const double vyi = vy[i] + fyi * inv_m[i] * dt;
+    const double wi = w[i] + tqi * inv_i[i] * dt;
+    vx[i] = vxi;
+    vy[i] = vyi;
+    w[i] = wi;
+    const double xi = x[i] + vxi * dt, yi = y[i] + vyi * dt;
+    x[i] = xi;
+    y[i] = yi;
+    th[i] += wi * dt;
+    const double v2 = vxi * vxi + vyi * vyi, ri = r[i], s2 = wi * wi * ri * ri;
+    kinetic += 0.5 * mi * (v2 + 0.5 * s2);  // I = m r^2 / 2
     // Surface speed of the spin counts too: a rotational blow-up shows there first.
-    speed2_max = std::max(speed2_max, std::max(v2, wi * wi * ri * ri));
-    const double ex = p.x[i] - x_built_[i], ey = p.y[i] - y_built_[i];
+    speed2_max = std::max(speed2_max, std::max(v2, s2));
+    const double ex = xi - xb[i], ey = yi - yb[i];
     drift2_max = std::max(drift2_max, ex * ex + ey * ey);
   }
   s.kinetic = kinetic;

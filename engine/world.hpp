@@ -157,10 +157,14 @@ class World {
   void prepare();  // (re)build the lists, derived constants and thread partition
   void forces(int t);
   template <bool Rolling, bool Energy>
+  void contact_passes(int t);
+  template <bool Rolling, bool Energy, bool Frictional>
   void pair_forces(int t);
-  template <bool Rolling, bool Energy>
+  template <bool Rolling, bool Energy, bool Frictional>
   void wall_forces(int t);
   void integrate(int t);
+  template <bool Applied, bool Damped>
+  void integrate_rows(int t);
   double stiffness_floor() const;
   double critical_step_for(double k) const;
 
@@ -171,6 +175,8 @@ class World {
   WallSet walls_;
   NeighborSearch search_;
   ContactList pairs_, wall_pairs_;
+  // Per pair entry, computed at each list build: R*, m*, 1 / min(r), and I_r while rolling.
+  std::vector<double> pair_r_star_, pair_m_star_, pair_inv_r_min_, pair_i_roll_;
   std::unique_ptr<ThreadTeam> team_;
   std::vector<ThreadScratch> scratch_;
   std::vector<std::uint32_t> row_begin_;  // thread t owns particle rows [row_begin_[t], [t+1])
