@@ -22,7 +22,7 @@ JobFailed::JobFailed(json problem)
       problem_(std::move(problem)) {}
 
 std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
-                                 int threads_override) {
+                                 int threads_override, SpecimenCache* cache) {
   DirectShearSetup setup = to_setup(spec);
   if (threads_override > 0) setup.threads = threads_override;
   // The window measurements ride along with the run only when the spec asks for them.
@@ -42,7 +42,7 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
   }
   std::optional<DirectShearResult> run;
   try {
-    run = run_direct_shear(setup, control, window.get());
+    run = run_direct_shear(setup, control, window.get(), cache);
   } catch (const NumericalInstability& e) {
     throw JobFailed({{"type", "/problems/numerical-instability"},
                      {"title", "The simulation became numerically unstable"},
@@ -69,6 +69,7 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
   const JobResult result = analyse(spec, *run, window.get());
   JobOutput out;
   out.parameters = result.parameters;
+  out.parameters["threads"] = setup.threads;
   out.parameter_units = parameter_units();
   out.curves = curves_json(result.table);
   std::ostringstream csv;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/job_spec.hpp"
+#include "engine/checkpoint.hpp"
 #include "engine/run_control.hpp"
 
 namespace shearbox {
@@ -39,8 +40,10 @@ class JobFailed : public std::runtime_error {
 // Runs the job. `threads_override` > 0 replaces numerics.threads (the service's
 // --threads-per-job). Returns nothing when cancelled through `control.cancel`; throws JobFailed
 // when the run fails. Reports the stage "analysing" through control.on_progress at the end.
+// With a cache the consolidated specimen is looked up and stored there (the results are the
+// same either way; the parameter specimen_from_cache says which happened).
 std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
-                                 int threads_override = 0);
+                                 int threads_override = 0, SpecimenCache* cache = nullptr);
 
 // Records on each side of a record over which its window strain increment is taken.
 std::size_t increment_half_records(double record_interval_mm);

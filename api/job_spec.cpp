@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <thread>
 
 namespace shearbox {
 
@@ -71,7 +72,9 @@ const std::vector<Field>& fields() {
       SB_FIELD("/numerics/time_step_safety", "", 0.05, 1, false,
                "time step as a fraction of the damped critical step (docs/NUMERICS.md)",
                numerics.time_step_safety),
-      SB_FIELD("/numerics/threads", "", 1, 64, true, "engine threads for this job",
+      SB_FIELD("/numerics/threads", "", 0, 64, true,
+               "engine threads for this job; 0 = automatic (one per 4000 particles, at least 1, "
+               "at most the machine's cores)",
                numerics.threads),
       SB_FIELD("/analysis/window_height_mm", "mm", 1, 150, false,
                "sampling window height about the shear plane (default: half the box height)",
@@ -383,9 +386,17 @@ DirectShearSetup to_setup(const JobSpec& s) {
   d.record_interval = s.test.record_interval_mm * 1e-3;
   for (double u : s.analysis.snapshots_mm) d.snapshots.push_back(u * 1e-3);
   d.time_step_safety = s.numerics.time_step_safety;
-  d.threads = static_cast<int>(s.numerics.threads);
   d.seed = static_cast<std::uint64_t>(s.seed);
+  d.threads = s.numerics.threads >= 1 ? static_cast<int>(s.numerics.threads)
+                                      : automatic_threads(direct_shear_particle_count(d));
   return d;
+}
+
+int automatic_threads(std::size_t particles) {
+  // [choice] One thread per 4 000 particles: below that a second thread gains little over
+  // running a second job beside it (docs/BENCHMARKS.md, throughput at 1 000 - 40 000 disks).
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  return static_cast<int>(std::clamp<std::size_t>(particles / 4000, 1, cores));
 }
 
 namespace {

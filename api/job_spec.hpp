@@ -48,7 +48,7 @@ struct TestSpec {
 
 struct NumericsSpec {
   double time_step_safety = 0.5;
-  double threads = 1;  // integer-valued
+  double threads = 0;  // integer-valued; 0 = automatic_threads()
 };
 
 struct AnalysisSpec {
@@ -112,6 +112,8 @@ nlohmann::json to_json(const JobSpec& spec);
 
 // What the engine runs, in SI units.
 DirectShearSetup to_setup(const JobSpec& spec);
+// Engine threads for numerics.threads = 0: one per 4 000 particles, within [1, cores].
+int automatic_threads(std::size_t particles);
 // Inertial number I = gamma_dot d50 sqrt(rho / sigma), gamma_dot = v / (10 d50) (physics.md §3.1)
 // and its inverse.
 double shear_velocity_for(const JobSpec& spec);  // m/s

@@ -64,6 +64,8 @@ const json& parameter_units() {
       {"particle_steps_per_s", "1/s"},
       {"specimen_height_mm", "mm"},
       {"consolidation_steps", ""},
+      {"specimen_from_cache", ""},
+      {"threads", ""},
       {"consolidation_unbalanced_ratio", ""},
       {"window_peak_ratio_ps", ""},
       {"window_peak_ratio_ds", ""},
@@ -346,6 +348,7 @@ JobResult analyse(const JobSpec& spec, const DirectShearResult& run, const Windo
   p["specimen_height_mm"] = run.specimen.height * 1e3;
   p["consolidation_steps"] = run.specimen.consolidation_steps;
   p["consolidation_unbalanced_ratio"] = run.specimen.unbalanced_ratio;
+  p["specimen_from_cache"] = run.specimen_from_cache;
   p["peak_stress_ratio"] = b.peak_stress_ratio;
   p["peak_phi_ds_deg"] = b.peak_phi_ds_deg;
   p["peak_displacement_mm"] = b.peak_displacement_mm;

@@ -8,11 +8,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "api/job_runner.hpp"
 #include "api/job_spec.hpp"
+#include "api/specimen_store.hpp"
 
 namespace shearbox {
 
@@ -22,10 +24,13 @@ using json = nlohmann::json;
 
 constexpr const char* kRunUsage =
     "usage: shearbox run [--preset A..K] [--spec FILE.json] [--set path=value ...] [--out DIR]\n"
+    "                    [--specimen-cache DIR]\n"
     "\n"
     "Runs one direct shear test and writes DIR/result.json (normalised spec, parameters, curves)\n"
     "and DIR/curves.csv. --set takes a field path of the job spec, e.g.\n"
     "  --set test.normal_stress_kPa=300 --set specimen.box_length_mm=22\n"
+    "--specimen-cache DIR keeps consolidated specimens there and reuses them: a series that\n"
+    "changes only the shearing stage consolidates once (results identical either way).\n"
     "Default DIR: shearbox-result. Exit status: 0 done, 2 invalid spec, 1 run failed,\n"
     "130 interrupted (Ctrl-C cancels the run).\n";
 
@@ -81,7 +86,7 @@ int run_command(int argc, char** argv) {
   json request = json::object();
   std::string out_dir = "shearbox-result";
   std::vector<std::pair<std::string, std::string>> sets;
-  std::string preset, spec_file;
+  std::string preset, spec_file, cache_dir;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto value = [&]() -> std::string {
@@ -98,6 +103,8 @@ int run_command(int argc, char** argv) {
         spec_file = value();
       } else if (a == "--out") {
         out_dir = value();
+      } else if (a == "--specimen-cache") {
+        cache_dir = value();
       } else if (a == "--set") {
         const std::string s = value();
         const auto eq = s.find('=');
@@ -155,6 +162,14 @@ int run_command(int argc, char** argv) {
                        {"errors", errors}});
   }
 
+  std::unique_ptr<DirectorySpecimenCache> cache;
+  if (!cache_dir.empty()) {
+    try {
+      cache = std::make_unique<DirectorySpecimenCache>(cache_dir, 64);
+    } catch (const std::filesystem::filesystem_error& e) {
+      return usage_problem(std::string("--specimen-cache: ") + e.what());
+    }
+  }
   std::signal(SIGINT, on_sigint);
   ProgressBar bar;
   RunControl control;
@@ -162,7 +177,7 @@ int run_command(int argc, char** argv) {
   control.on_progress = [&](const Progress& p) { bar(p); };
   std::optional<JobOutput> output;
   try {
-    output = run_job(spec, control);
+    output = run_job(spec, control, 0, cache.get());
   } catch (const JobFailed& e) {
     return problem(1, e.problem());
   }
@@ -183,13 +198,15 @@ int run_command(int argc, char** argv) {
   const json& p = output->parameters;
   std::printf(
       "peak phi_ds %.1f deg at %.2f mm, critical phi_ds %s, peak psi %.1f deg; "
-      "%zu particles, porosity %.3f; %.0f s\nresults in %s/\n",
+      "%zu particles, porosity %.3f%s; %.0f s\nresults in %s/\n",
       p["peak_phi_ds_deg"].get<double>(), p["peak_displacement_mm"].get<double>(),
       p["critical_phi_ds_deg"].is_null()
           ? "not reached"
           : (std::to_string(p["critical_phi_ds_deg"].get<double>()).substr(0, 4) + " deg").c_str(),
       p["peak_psi_deg"].get<double>(), p["particle_count"].get<std::size_t>(),
-      p["porosity"].get<double>(), p["wall_time_s"].get<double>(), out_dir.c_str());
+      p["porosity"].get<double>(),
+      p["specimen_from_cache"].get<bool>() ? " (specimen from the cache)" : "",
+      p["wall_time_s"].get<double>(), out_dir.c_str());
   return 0;
 }
 

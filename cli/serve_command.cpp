@@ -8,10 +8,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
 
+#include "api/specimen_store.hpp"
 #include "server/migrations.hpp"
 #include "server/service.hpp"
 
@@ -30,9 +32,18 @@ constexpr const char* kServeUsage =
     "  --port N               SHEARBOX_PORT            TCP port (default 8080; 0: any free)\n"
     "  --db FILE              SHEARBOX_DB              database file (default shearbox.db;\n"
     "                                                  created and migrated; local disk only)\n"
-    "  --workers N            SHEARBOX_WORKERS         jobs run at once (default max(1, cores/2))\n"
+    "  --workers N            SHEARBOX_WORKERS         most jobs run at once (default: cores)\n"
+    "  --cores N              SHEARBOX_CORES           cores the running jobs share (default:\n"
+    "                                                  all); a job takes one per engine thread,\n"
+    "                                                  so small jobs run side by side and a\n"
+    "                                                  large one (numerics.threads 0 = auto)\n"
+    "                                                  alone\n"
     "  --threads-per-job N    SHEARBOX_THREADS_PER_JOB engine threads of each job (default 0:\n"
     "                                                  the spec's numerics.threads)\n"
+    "  --specimen-cache DIR   SHEARBOX_SPECIMEN_CACHE  consolidated specimens, reused by jobs\n"
+    "                                                  that differ only in shearing (default\n"
+    "                                                  DB.specimens; off: no cache)\n"
+    "  --specimen-cache-size N SHEARBOX_SPECIMEN_CACHE_SIZE  specimens kept (default 32)\n"
     "  --queue-limit N        SHEARBOX_QUEUE_LIMIT     most jobs waiting; more get 429 (default "
     "64)\n"
     "  --token TOKEN          SHEARBOX_TOKEN           require 'Authorization: Bearer TOKEN'\n"
@@ -52,6 +63,9 @@ constexpr Option kOptions[] = {{"--host", "SHEARBOX_HOST"},
                                {"--port", "SHEARBOX_PORT"},
                                {"--db", "SHEARBOX_DB"},
                                {"--workers", "SHEARBOX_WORKERS"},
+                               {"--cores", "SHEARBOX_CORES"},
+                               {"--specimen-cache", "SHEARBOX_SPECIMEN_CACHE"},
+                               {"--specimen-cache-size", "SHEARBOX_SPECIMEN_CACHE_SIZE"},
                                {"--threads-per-job", "SHEARBOX_THREADS_PER_JOB"},
                                {"--queue-limit", "SHEARBOX_QUEUE_LIMIT"},
                                {"--token", "SHEARBOX_TOKEN"},
@@ -105,13 +119,19 @@ int serve_command(int argc, char** argv) {
 
   server::ServiceConfig cfg;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  cfg.jobs.workers = static_cast<int>(std::max(1u, cores / 2));
+  cfg.jobs.workers = static_cast<int>(cores);
+  std::string cache_dir;
+  std::size_t cache_size = 32;
   try {
     for (const auto& [flag, v] : values) {
       if (flag == "--host") cfg.host = v;
       if (flag == "--port") cfg.port = static_cast<int>(to_int(flag, v, 0, 65535));
       if (flag == "--db") cfg.db_path = v;
       if (flag == "--workers") cfg.jobs.workers = static_cast<int>(to_int(flag, v, 1, 256));
+      if (flag == "--cores") cfg.jobs.cores = static_cast<int>(to_int(flag, v, 1, 1024));
+      if (flag == "--specimen-cache") cache_dir = v;
+      if (flag == "--specimen-cache-size")
+        cache_size = static_cast<std::size_t>(to_int(flag, v, 1, 100000));
       if (flag == "--threads-per-job")
         cfg.jobs.threads_per_job = static_cast<int>(to_int(flag, v, 0, 256));
       if (flag == "--queue-limit")
@@ -148,6 +168,19 @@ int serve_command(int argc, char** argv) {
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  std::unique_ptr<DirectorySpecimenCache> cache;
+  if (cache_dir.empty()) cache_dir = cfg.db_path + ".specimens";
+  if (cache_dir != "off") {
+    try {
+      cache = std::make_unique<DirectorySpecimenCache>(cache_dir, cache_size);
+      cfg.jobs.specimen_cache = cache.get();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "shearbox serve: --specimen-cache %s: %s\n", cache_dir.c_str(),
+                   e.what());
+      return 2;
+    }
+  }
 
   try {
     server::Service service(cfg);

@@ -1,4 +1,5 @@
-add_library(shearbox_engine STATIC
+set(SHEARBOX_ENGINE_SOURCES
+  checkpoint.cpp
   contact_samples.cpp
   direct_shear.cpp
   errors.cpp
@@ -10,5 +11,20 @@ add_library(shearbox_engine STATIC
   thread_team.cpp
   walls.cpp
   world.cpp)
-target_include_directories(shearbox_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+file(GLOB SHEARBOX_ENGINE_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
+list(TRANSFORM SHEARBOX_ENGINE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE fingerprint_inputs)
+list(APPEND fingerprint_inputs ${SHEARBOX_ENGINE_HEADERS})
+list(SORT fingerprint_inputs)
+set(fingerprint_header ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint.hpp)
+string(REPLACE ";" "\\;" fingerprint_list "${fingerprint_inputs}")
+add_custom_command(
+  OUTPUT ${fingerprint_header}
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${fingerprint_list}" -DOUT=${fingerprint_header}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint.cmake
+  DEPENDS ${fingerprint_inputs} ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint.cmake
+  COMMENT "engine fingerprint for specimen checkpoints")
+
+add_library(shearbox_engine STATIC ${SHEARBOX_ENGINE_SOURCES} ${fingerprint_header})
+target_include_directories(shearbox_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..
+                           PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(shearbox_engine PUBLIC Threads::Threads PRIVATE shearbox_flags)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "errors.hpp"
@@ -86,6 +87,12 @@ WorldConfig world_config(const DirectShearSetup& s) {
 class PlatenServo {
  public:
   explicit PlatenServo(const DirectShearSetup& s) : s_(s), area_(s.box_length * s.thickness) {}
+  double v_integral() const { return v_integral_; }
+  double w_integral() const { return w_integral_; }
+  void restore(double v_integral, double w_integral) {
+    v_integral_ = v_integral;
+    w_integral_ = w_integral;
+  }
   double stress(const World& w) const { return w.walls().bodies()[kPlaten].force.y / area_; }
   void operator()(World& w) {
     WallBody& p = w.walls().bodies()[kPlaten];
@@ -148,42 +155,13 @@ SpecimenState measure_specimen(const World& w, const DirectShearSetup& s) {
   return st;
 }
 
-}  // namespace
-
-double energy_residual(const ShearRecord& first, const ShearRecord& q) {
-  auto dissipated = [](const ShearRecord& x) {
-    return x.normal_dissipation + x.tangential_dissipation + x.rolling_dissipation;
-  };
-  return (q.boundary_work - first.boundary_work) -
-         (q.kinetic_energy + q.elastic_energy - first.kinetic_energy - first.elastic_energy +
-          dissipated(q) - dissipated(first));
-}
-
-std::size_t direct_shear_particle_count(const DirectShearSetup& s) {
-  const Sizes d = sizes(s);
-  const double mean_area =
-      std::numbers::pi / 4.0 * (d.d_min * d.d_min + d.d_min * d.d_max + d.d_max * d.d_max) / 3.0;
-  return static_cast<std::size_t>(
-      std::lround(s.target_area_fraction * s.box_length * s.box_height / mean_area));
-}
-
-std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
-                                                  const RunControl& control,
-                                                  ShearObserver* observer) {
-  if (!(s.shear_velocity > 0.0)) throw InvalidSetup("shear_velocity must be > 0");
-  const auto t_start = std::chrono::steady_clock::now();
-  Material consolidation = s.material;
-  consolidation.friction = s.consolidation_friction;
-  consolidation.wall_friction = s.consolidation_friction;
-  World w(world_config(s), consolidation);
-  build_box(w, s);
-  PlatenServo servo(s);
-
+// Stages 1 and 2 (physics.md §3): generation by radius expansion and consolidation under the
+// servo. Returns false when cancelled; the world is left at consolidation's end, still damped.
+template <class Report>
+bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,
+                   const RunControl& control, Report& report, SpecimenState& specimen) {
   // 1. Generation: disks at reduced size between the tooth tips, grown against the fixed platen
   //    to a quarter of the target stress.
-  auto report = [&](std::string_view stage, double fraction) {
-    if (control.on_progress) control.on_progress({stage, fraction, w.step_count(), w.time()});
-  };
   report("generating", 0.0);
   const Sizes d = sizes(s);
   const double half = 0.5 * s.box_height, h = s.tooth_height;
@@ -199,7 +177,7 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
   if (grow_to_stress(
           w, growth, [&](const World& world) { return servo.stress(world); },
           [&] { return control.cancelled(); }) < 0)
-    return std::nullopt;
+    return false;
   report("generating", 1.0);
 
   // 2. Consolidation under the servo, PFC local damping 0.7 for static equilibrium.
@@ -222,13 +200,117 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
            0.1 * static_cast<double>(held) / static_cast<double>(s.equilibrium_hold_steps);
   };
   const std::int64_t before_consolidation = w.step_count();
-  if (run_stage(w, consolidate, control) == RunOutcome::cancelled) return std::nullopt;
-  w.set_local_damping(0.0);
+  if (run_stage(w, consolidate, control) == RunOutcome::cancelled) return false;
+  specimen = measure_specimen(w, s);
+  specimen.normal_stress = servo.stress(w);
+  specimen.consolidation_steps = w.step_count() - before_consolidation;
+  return true;
+}
 
+}  // namespace
+
+double energy_residual(const ShearRecord& first, const ShearRecord& q) {
+  auto dissipated = [](const ShearRecord& x) {
+    return x.normal_dissipation + x.tangential_dissipation + x.rolling_dissipation;
+  };
+  return (q.boundary_work - first.boundary_work) -
+         (q.kinetic_energy + q.elastic_energy - first.kinetic_energy - first.elastic_energy +
+          dissipated(q) - dissipated(first));
+}
+
+std::size_t direct_shear_particle_count(const DirectShearSetup& s) {
+  const Sizes d = sizes(s);
+  const double mean_area =
+      std::numbers::pi / 4.0 * (d.d_min * d.d_min + d.d_min * d.d_max + d.d_max * d.d_max) / 3.0;
+  return static_cast<std::size_t>(
+      std::lround(s.target_area_fraction * s.box_length * s.box_height / mean_area));
+}
+
+std::string specimen_key(const DirectShearSetup& s) {
+  std::string key = "shearbox-specimen engine=";
+  key += engine_fingerprint();
+  auto add = [&](const char* name, double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " %s=%a", name, v);  // exact: hexadecimal floating point
+    key += buf;
+  };
+  add("box_length", s.box_length);
+  add("box_height", s.box_height);
+  add("thickness", s.thickness);
+  add("d50", s.d50);
+  add("dmax_over_dmin", s.dmax_over_dmin);
+  add("tooth_height", s.tooth_height);
+  add("tooth_pitch", s.tooth_pitch);
+  const Material& m = s.material;
+  add("density", m.density);
+  add("shear_modulus", m.shear_modulus);
+  add("poisson", m.poisson);
+  add("rolling_friction", m.rolling_friction);
+  add("damping_ratio_normal", m.damping_ratio_normal);
+  add("damping_ratio_shear", m.damping_ratio_shear);
+  add("rolling_damping_ratio", m.rolling_damping_ratio);
+  add("consolidation_friction", s.consolidation_friction);
+  add("normal_stress", s.normal_stress);
+  add("time_step_safety", s.time_step_safety);
+  // The summation order, hence the last bits, depends on the thread count.
+  key += " threads=" + std::to_string(s.threads);
+  key += " seed=" + std::to_string(s.seed);
+  add("target_area_fraction", s.target_area_fraction);
+  add("equilibrium_stress_tolerance", s.equilibrium_stress_tolerance);
+  add("equilibrium_unbalanced_ratio", s.equilibrium_unbalanced_ratio);
+  key += " equilibrium_hold_steps=" + std::to_string(s.equilibrium_hold_steps);
+  key += " max_consolidation_steps=" + std::to_string(s.max_consolidation_steps);
+  add("servo_gain", s.servo_gain);
+  add("servo_integral_steps", s.servo_integral_steps);
+  return key;
+}
+
+std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
+                                                  const RunControl& control,
+                                                  ShearObserver* observer, SpecimenCache* cache) {
+  if (!(s.shear_velocity > 0.0)) throw InvalidSetup("shear_velocity must be > 0");
+  const auto t_start = std::chrono::steady_clock::now();
+  Material consolidation = s.material;
+  consolidation.friction = s.consolidation_friction;
+  consolidation.wall_friction = s.consolidation_friction;
+  World w(world_config(s), consolidation);
+  build_box(w, s);
+  PlatenServo servo(s);
+
+  auto report = [&](std::string_view stage, double fraction) {
+    if (control.on_progress) control.on_progress({stage, fraction, w.step_count(), w.time()});
+  };
   DirectShearResult r;
-  r.specimen = measure_specimen(w, s);
-  r.specimen.normal_stress = servo.stress(w);
-  r.specimen.consolidation_steps = w.step_count() - before_consolidation;
+  const std::string key = cache ? specimen_key(s) : std::string();
+  std::optional<SpecimenCheckpoint> cached;
+  if (cache) {
+    cached = cache->load(key);
+    if (cached && cached->key != key) cached.reset();  // a store must not hand out another's
+  }
+  if (cached) {
+    // The specimen as it was at the end of its consolidation: the run goes on from there.
+    report("generating", 0.0);
+    w.restore_state(cached->world);
+    servo.restore(cached->servo_v_integral, cached->servo_w_integral);
+    r.specimen = cached->specimen;
+    r.specimen_from_cache = true;
+    report("consolidating", 1.0);
+  } else {
+    const auto t_specimen = std::chrono::steady_clock::now();
+    if (!make_specimen(w, s, servo, control, report, r.specimen)) return std::nullopt;
+    if (cache) {
+      SpecimenCheckpoint c;
+      c.key = key;
+      c.world = w.save_state();
+      c.servo_v_integral = servo.v_integral();
+      c.servo_w_integral = servo.w_integral();
+      c.specimen = r.specimen;
+      c.seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_specimen).count();
+      cache->store(c);
+    }
+  }
+  w.set_local_damping(0.0);
 
   // 3. Shearing: friction switch, reference configuration, marked columns, lower box moves.
   w.set_material(s.material);

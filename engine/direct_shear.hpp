@@ -14,6 +14,7 @@
 #include <optional>
 #include <vector>
 
+#include "checkpoint.hpp"
 #include "material.hpp"
 #include "run_control.hpp"
 #include "world.hpp"
@@ -86,15 +87,6 @@ struct ShearSnapshot {
   std::vector<double> x, y, theta;
 };
 
-struct SpecimenState {
-  std::size_t particle_count = 0;
-  double porosity = 0.0, void_ratio = 0.0, coordination_number = 0.0;
-  double height = 0.0;            // between the mean lines of the two sawtooth surfaces (m)
-  double normal_stress = 0.0;     // measured at the end of consolidation (Pa)
-  double unbalanced_ratio = 0.0;  // at the end of consolidation
-  std::int64_t consolidation_steps = 0;
-};
-
 struct DirectShearResult {
   SpecimenState specimen;
   std::vector<ShearRecord> records;
@@ -110,6 +102,8 @@ struct DirectShearResult {
   double initial_energy = 0.0;
   // Largest |energy residual| over the records relative to the final boundary work.
   double energy_balance_error = 0.0;
+  // The specimen came from a SpecimenCache (generation and consolidation skipped).
+  bool specimen_from_cache = false;
   double wall_time = 0.0;             // (unit: s)
   double particle_steps_per_s = 0.0;  // shearing stage
 };
@@ -127,10 +121,19 @@ class ShearObserver {
 };
 
 // Runs the whole test. Returns nothing when cancelled; throws NumericalInstability or
-// StageLimitExceeded when the run fails.
+// StageLimitExceeded when the run fails. With a cache, a specimen stored under the setup's
+// specimen_key() is restored instead of generated and consolidated, and a new one is stored:
+// the results are the same, bit for bit (tests/scene/test_specimen_cache.cpp).
 std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& setup,
                                                   const RunControl& control,
-                                                  ShearObserver* observer = nullptr);
+                                                  ShearObserver* observer = nullptr,
+                                                  SpecimenCache* cache = nullptr);
+
+// Everything that determines the consolidated specimen, as text: geometry, sizes, material,
+// consolidation friction, normal stress, numerics, seed, the equilibrium criterion and the
+// engine's fingerprint. Not in it: what only the shearing stage uses (friction after the switch,
+// wall friction, speed, displacement, records, snapshots).
+std::string specimen_key(const DirectShearSetup& setup);
 
 // Number of particles the setup generates (for limits checked before a run).
 std::size_t direct_shear_particle_count(const DirectShearSetup& setup);

@@ -97,25 +97,35 @@ double World::critical_step_for(double k) const {
 
 void World::prepare() {
   Particles& p = particles_;
+  if (skin_ == 0.0) {
+    double r_sum = 0.0;
+    for (const double r : p.radius) r_sum += r;
+    skin_ = config_.skin > 0.0 ? config_.skin : 0.2 * r_sum / static_cast<double>(p.size());
+  }
+  walls_.update_features();
+  search_.build(p, walls_, skin_, config_.domain_lo, config_.domain_hi, rolling_, steps_, pairs_,
+                wall_pairs_);
+  x_built_ = p.x;
+  y_built_ = p.y;
+  max_drift2_ = 0.0;
+  wall_moved_ = 0.0;
+  derive();
+}
+
+void World::derive() {
+  Particles& p = particles_;
   const std::size_t n = p.size();
   r_min_ = std::numeric_limits<double>::infinity();
   r_max_ = 0.0;
   m_min_ = std::numeric_limits<double>::infinity();
-  double m_min_all = m_min_, r_sum = 0.0;
+  double m_min_all = m_min_;
   for (std::size_t i = 0; i < n; ++i) {
     r_min_ = std::min(r_min_, p.radius[i]);
     r_max_ = std::max(r_max_, p.radius[i]);
-    r_sum += p.radius[i];
     m_min_all = std::min(m_min_all, p.mass[i]);
     if (p.inv_mass[i] > 0.0) m_min_ = std::min(m_min_, p.mass[i]);
   }
   if (!std::isfinite(m_min_)) m_min_ = m_min_all;
-  if (skin_ == 0.0)
-    skin_ = config_.skin > 0.0 ? config_.skin : 0.2 * r_sum / static_cast<double>(n);
-
-  walls_.update_features();
-  search_.build(p, walls_, skin_, config_.domain_lo, config_.domain_hi, rolling_, steps_, pairs_,
-                wall_pairs_);
   // Per-entry constants of the pair law, fixed between builds (radii and masses change only
   // through invalidate()): they take three divisions per contact out of the force pass, whose
   // divider unit (shared by sqrt and div) is its bottleneck (docs/BENCHMARKS.md).
@@ -135,10 +145,6 @@ void World::prepare() {
       if (rolling_)
         pair_i_roll_[k] = 1.0 / (1.0 / (1.5 * mi * ri * ri) + 1.0 / (1.5 * mj * rj * rj));
     }
-  x_built_ = p.x;
-  y_built_ = p.y;
-  max_drift2_ = 0.0;
-  wall_moved_ = 0.0;
 
   // Split rows so each thread gets about the same number of list entries.
   const int threads = team_->size();
@@ -181,6 +187,73 @@ void World::prepare() {
     dt_ = config_.time_step.fixed > 0.0 ? config_.time_step.fixed
                                         : config_.time_step.safety * critical_time_step();
   stale_ = false;
+}
+
+WorldState World::save_state() const {
+  if (stale_) throw InvalidSetup("save_state needs a stepped world (the lists are stale)");
+  WorldState st;
+  st.particles = particles_;
+  st.bodies.reserve(walls_.bodies().size());
+  for (const WallBody& b : walls_.bodies())
+    st.bodies.push_back({b.position, b.angle, b.velocity, b.omega, b.force, b.moment,
+                         b.stiffness_sum, b.damping_sum, b.contacts});
+  st.pairs = pairs_;
+  st.wall_pairs = wall_pairs_;
+  st.x_built = x_built_;
+  st.y_built = y_built_;
+  st.wall_moved = wall_moved_;
+  st.max_drift2 = max_drift2_;
+  st.skin = skin_;
+  st.dt = dt_;
+  st.time = time_;
+  st.steps = steps_;
+  st.rolling = rolling_;
+  st.last = last_;
+  return st;
+}
+
+void World::restore_state(const WorldState& st) {
+  const std::size_t n = st.particles.size();
+  if (st.bodies.size() != walls_.bodies().size())
+    throw InvalidSetup("restore_state: " + std::to_string(st.bodies.size()) +
+                       " wall bodies saved, the world has " +
+                       std::to_string(walls_.bodies().size()));
+  if (st.rolling != rolling_)
+    throw InvalidSetup("restore_state: saved with rolling resistance " +
+                       std::string(st.rolling ? "on" : "off") + ", the world's material differs");
+  if (st.pairs.start.size() != n + 1 || st.wall_pairs.start.size() != n + 1 ||
+      st.x_built.size() != n || st.y_built.size() != n)
+    throw InvalidSetup("restore_state: list layout does not match the particle count");
+  for (const std::uint32_t f : st.wall_pairs.other)
+    if (f >= walls_.features().size())
+      throw InvalidSetup("restore_state: a wall list entry names a feature the world lacks");
+  particles_ = st.particles;
+  auto& bodies = walls_.bodies();
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    const WallBodyState& s = st.bodies[b];
+    bodies[b].position = s.position;
+    bodies[b].angle = s.angle;
+    bodies[b].velocity = s.velocity;
+    bodies[b].omega = s.omega;
+    bodies[b].force = s.force;
+    bodies[b].moment = s.moment;
+    bodies[b].stiffness_sum = s.stiffness_sum;
+    bodies[b].damping_sum = s.damping_sum;
+    bodies[b].contacts = s.contacts;
+  }
+  walls_.update_features();
+  pairs_ = st.pairs;
+  wall_pairs_ = st.wall_pairs;
+  x_built_ = st.x_built;
+  y_built_ = st.y_built;
+  wall_moved_ = st.wall_moved;
+  max_drift2_ = st.max_drift2;
+  skin_ = st.skin;
+  dt_ = st.dt;
+  time_ = st.time;
+  steps_ = st.steps;
+  last_ = st.last;
+  derive();  // the lists as saved, not rebuilt: the run continues exactly
 }
 
 void World::step() {

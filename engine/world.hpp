@@ -100,6 +100,30 @@ struct EnergyTally {
   }
 };
 
+// The dynamic state of a world's wall body (its geometry is the world's own).
+struct WallBodyState {
+  Vec2 position;
+  double angle;
+  Vec2 velocity;
+  double omega;
+  Vec2 force;
+  double moment, stiffness_sum, damping_sum;
+  std::int32_t contacts;
+};
+
+// Everything a world carries from one step to the next: restoring it into a world built the same
+// way (same walls, material, config) continues the run exactly as if it had never stopped.
+struct WorldState {
+  Particles particles;
+  std::vector<WallBodyState> bodies;
+  ContactList pairs, wall_pairs;  // the lists with their contact history
+  std::vector<double> x_built, y_built;
+  double wall_moved = 0.0, max_drift2 = 0.0, skin = 0.0, dt = 0.0, time = 0.0;
+  std::int64_t steps = 0;
+  bool rolling = false;
+  StepStats last;
+};
+
 class World {
  public:
   World(const WorldConfig& config, const Material& material);
@@ -123,6 +147,11 @@ class World {
   void set_local_damping(double alpha) { config_.local_damping = alpha; }
   // Call after changing particles (positions, radii, count) other than through step().
   void invalidate() { stale_ = true; }
+
+  // A copy of the state after the last step (a specimen checkpoint), and back. restore_state
+  // checks the layout (particle count, wall bodies, rolling) and throws InvalidSetup on mismatch.
+  WorldState save_state() const;
+  void restore_state(const WorldState& state);
 
   void step();
   void run(std::int64_t steps) {
@@ -154,7 +183,8 @@ class World {
 
  private:
   struct ThreadScratch;
-  void prepare();  // (re)build the lists, derived constants and thread partition
+  void prepare();  // (re)build the lists, then derive()
+  void derive();   // constants derived from particles and lists, thread partition, scratch
   void forces(int t);
   template <bool Rolling, bool Energy>
   void contact_passes(int t);

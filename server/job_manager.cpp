@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <exception>
+#include <thread>
 
 #include "server/text.hpp"
 
@@ -55,8 +56,16 @@ double number_or(const json& j, const char* name, double fallback) {
 
 JobManager::JobManager(Store& store, Metrics& metrics, ManagerConfig config)
     : store_(store), metrics_(metrics), config_(std::move(config)) {
-  if (!config_.runner) config_.runner = run_job;
+  if (!config_.runner) {
+    SpecimenCache* cache = config_.specimen_cache;
+    config_.runner = [cache](const JobSpec& spec, const RunControl& control, int threads) {
+      return run_job(spec, control, threads, cache);
+    };
+  }
   config_.workers = std::max(1, config_.workers);
+  if (config_.cores <= 0)
+    config_.cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  free_cores_ = config_.cores;
 }
 
 JobManager::~JobManager() { shutdown(); }
@@ -166,6 +175,7 @@ void JobManager::shutdown() {
   }
   work_cv_.notify_all();
   changed_cv_.notify_all();
+  cores_cv_.notify_all();
   for (std::thread& t : threads_) t.join();
   threads_.clear();
 }
@@ -173,6 +183,7 @@ void JobManager::shutdown() {
 void JobManager::work() {
   for (;;) {
     std::string id;
+    std::uint64_t ticket = 0;
     auto cancel = std::make_shared<std::atomic<bool>>(false);
     {
       std::unique_lock lock(mutex_);
@@ -180,12 +191,12 @@ void JobManager::work() {
       if (stopping_) break;
       id = queue_.front();
       queue_.pop_front();
-      live_[id].status = "running";
-      cancel_flags_[id] = cancel;
+      cancel_flags_[id] = cancel;  // "running" once it has its cores (run_one)
+      ticket = next_ticket_++;
     }
     changed_cv_.notify_all();
     try {
-      run_one(id, cancel);
+      run_one(id, cancel, ticket);
     } catch (const std::exception& e) {
       // Only the database can throw here (a disk error); the job stays as the database has it
       // and a restart finds it.
@@ -201,22 +212,69 @@ void JobManager::work() {
   --alive_;
 }
 
-void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomic<bool>>& cancel) {
+bool JobManager::acquire_cores(std::uint64_t ticket, int cores) {
+  std::unique_lock lock(mutex_);
+  cores_cv_.wait(lock,
+                 [&] { return stopping_ || (serving_ticket_ == ticket && free_cores_ >= cores); });
+  if (serving_ticket_ == ticket) {
+    ++serving_ticket_;  // the turn passes on even if this job does not run
+    if (!stopping_) free_cores_ -= cores;
+  }
+  const bool ok = !stopping_;
+  lock.unlock();
+  cores_cv_.notify_all();
+  return ok;
+}
+
+void JobManager::release_cores(int cores) {
+  {
+    std::lock_guard lock(mutex_);
+    free_cores_ += cores;
+  }
+  cores_cv_.notify_all();
+}
+
+void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomic<bool>>& cancel,
+                         std::uint64_t ticket) {
+  // Every path takes its turn for cores, with 0 cores when it will not run, so that the tickets
+  // behind it are served.
   const std::optional<JobRow> row = store_.get(id);
+  JobSpec spec;
+  int cores = 0;
+  std::optional<json> invalid;
+  if (row) {
+    try {
+      spec = parse_job_spec(json::parse(row->request_json), config_.limits);
+      const int threads =
+          config_.threads_per_job > 0 ? config_.threads_per_job : to_setup(spec).threads;
+      cores = std::clamp(threads, 1, config_.cores);
+    } catch (const std::exception& e) {
+      // A stored request that no longer validates (e.g. limits lowered since it was accepted).
+      invalid = json{{"type", "/problems/invalid-stored-spec"},
+                     {"title", "The stored job spec is no longer valid"},
+                     {"status", 500},
+                     {"detail", e.what()}};
+    }
+  }
+  if (!acquire_cores(ticket, cores)) return;  // stopping: the job stays queued in the database
+  struct Lease {
+    JobManager& m;
+    int n;
+    ~Lease() {
+      if (n > 0) m.release_cores(n);
+    }
+  } lease{*this, cores};
   if (!row || !store_.mark_running(id, now_rfc3339())) return;  // deleted or cancelled meanwhile
+  {
+    std::lock_guard lock(mutex_);
+    live_[id].status = "running";
+  }
+  changed_cv_.notify_all();
   spdlog::info("job job_id={} transition=queued->running attempt={}", id, row->attempt);
   const Clock::time_point t0 = Clock::now();
 
-  JobSpec spec;
-  try {
-    spec = parse_job_spec(json::parse(row->request_json), config_.limits);
-  } catch (const std::exception& e) {
-    // A stored request that no longer validates (e.g. limits lowered since it was accepted).
-    const json problem = {{"type", "/problems/invalid-stored-spec"},
-                          {"title", "The stored job spec is no longer valid"},
-                          {"status", 500},
-                          {"detail", e.what()}};
-    store_.finish_failed(id, problem.dump(), now_rfc3339());
+  if (invalid) {
+    store_.finish_failed(id, invalid->dump(), now_rfc3339());
     spdlog::warn("job job_id={} transition=running->failed reason=invalid_stored_spec", id);
     return;
   }

@@ -39,6 +39,10 @@ enum class ShutdownPolicy {
 struct ManagerConfig {
   int workers = 1;
   int threads_per_job = 0;  // 0: the spec's numerics.threads
+  // Cores the running jobs may use together (0: all of the machine's). A job takes as many as it
+  // has engine threads, in queue order: small jobs run side by side, a large one alone.
+  int cores = 0;
+  SpecimenCache* specimen_cache = nullptr;  // consolidated specimens shared by the jobs
   std::size_t queue_limit = 64;
   double progress_interval_s = 0.5;
   ShutdownPolicy shutdown = ShutdownPolicy::requeue;
@@ -100,7 +104,12 @@ class JobManager {
 
  private:
   void work();
-  void run_one(const std::string& id, const std::shared_ptr<std::atomic<bool>>& cancel);
+  void run_one(const std::string& id, const std::shared_ptr<std::atomic<bool>>& cancel,
+               std::uint64_t ticket);
+  // Waits for the ticket's turn and `cores` free cores (false if the manager stops first), takes
+  // them, and passes the turn on. release_cores gives them back.
+  bool acquire_cores(std::uint64_t ticket, int cores);
+  void release_cores(int cores);
 
   Store& store_;
   Metrics& metrics_;
@@ -113,6 +122,10 @@ class JobManager {
   std::map<std::string, LiveJob> live_;
   std::map<std::string, std::shared_ptr<std::atomic<bool>>> cancel_flags_;  // running jobs
   bool stopping_ = false;
+  // Core budget: tickets are handed out as jobs leave the queue and served in that order.
+  int free_cores_ = 0;
+  std::uint64_t next_ticket_ = 0, serving_ticket_ = 0;
+  std::condition_variable cores_cv_;
   std::atomic<int> alive_{0};
   std::vector<std::thread> threads_;
 };

@@ -32,6 +32,7 @@ shearbox_test(analysis_tests
 add_executable(scene_tests scene/test_direct_shear.cpp ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
 target_link_libraries(scene_tests PRIVATE shearbox_api shearbox_flags doctest::doctest)
 add_test(NAME scene_tests COMMAND scene_tests)
+shearbox_test(cache_tests scene/test_specimen_cache.cpp)
 
 # The quick part of the numerical stability suite; includes bench/spec_fuzz.hpp.
 shearbox_test(stability_tests stability/test_extreme_specs.cpp)

@@ -69,7 +69,7 @@ TEST_CASE("each kind of bad input is rejected with the field named") {
   CHECK(names(errors_of({{"preset", "Z"}}), "/preset", "unknown preset"));
   CHECK(names(errors_of({{"preset", 4}}), "/preset"));
   CHECK(names(errors_of({{"seed", 1.5}}), "/seed", "integer"));
-  CHECK(names(errors_of({{"numerics", {{"threads", 0}}}}), "/numerics/threads"));
+  CHECK(names(errors_of({{"numerics", {{"threads", -1}}}}), "/numerics/threads"));
   CHECK(names(errors_of({{"specimen", 5}}), "/specimen", "object"));
   CHECK(names(errors_of({{"analysis", {{"bands", "yes"}}}}), "/analysis/bands"));
   CHECK(names(errors_of({{"analysis", {{"snapshots_mm", {1.0, -2.0}}}}}),

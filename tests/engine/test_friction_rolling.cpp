@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "engine/contact_law.hpp"
@@ -179,4 +180,33 @@ TEST_CASE(
   CHECK(drift(0.5) < 1e-3 * kR);
   CHECK(drift(0.9) < 1e-2 * kR);
   CHECK(drift(1.5) > kR);
+}
+
+TEST_CASE("frictionless contacts skip the tangential history and change nothing") {
+  // The Frictional = false path (no spring, no cap) against the general one at mu = 0, over
+  // random kinematics: the same normal force and stiffnesses, a tangential force of exactly 0.
+  Material m;
+  m.friction = 0.0;
+  const ContactCoefficients c = pair_coefficients(m);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 1000; ++k) {
+    ContactKinematics kin;
+    kin.delta = 1e-6 * (1.5 + u(rng));
+    kin.r_star = 2e-4 * (1.5 + u(rng));
+    kin.m_star = 1e-3 * (1.5 + u(rng));
+    kin.vn = 1e-2 * u(rng);
+    kin.vt = 1e-2 * u(rng);
+    double spring_general = 1e-3 * u(rng), spring_skip = spring_general;
+    const ContactForce g = hertz_mindlin<true>(c, kin, 1e-7, spring_general);
+    const ContactForce f = hertz_mindlin<false>(c, kin, 1e-7, spring_skip);
+    CHECK(f.fn == g.fn);
+    CHECK(f.kn == g.kn);
+    CHECK(f.kt == g.kt);
+    CHECK(f.cn == g.cn);
+    CHECK(g.ft == 0.0);  // the general law caps at mu fn = 0 ...
+    CHECK(f.ft == 0.0);  // ... which the skip gives without computing it
+    CHECK(spring_skip == 0.0);
+    CHECK(std::abs(spring_general) == 0.0);
+  }
 }

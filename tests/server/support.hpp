@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/service.hpp"
+#include "support/temp_dir.hpp"
 
 namespace shearbox::test {
 
@@ -32,27 +33,6 @@ using json = nlohmann::json;
 inline const char* kTinySpec =
     R"({"preset":"D","specimen":{"box_length_mm":22,"box_height_mm":14},)"
     R"("test":{"max_displacement_mm":0.3}})";
-
-// A fresh folder under the system temp dir, removed with everything in it.
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("shearbox-test-" + std::to_string(rd()) + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
 
 // Waits for `done` up to `timeout`, looking every few milliseconds. Returns whether it happened.
 inline bool eventually(const std::function<bool()>& done,
@@ -164,6 +144,7 @@ inline server::ServiceConfig scripted(ScriptedEngine& engine, int workers = 1,
                                       std::size_t queue_limit = 64) {
   server::ServiceConfig cfg;
   cfg.jobs.workers = workers;
+  cfg.jobs.cores = workers;  // each scripted job takes one core: no dependence on the machine
   cfg.jobs.queue_limit = queue_limit;
   cfg.jobs.runner = engine.runner();
   return cfg;

@@ -364,6 +364,25 @@ TEST_CASE("status, history and health answer while every worker is busy") {
   REQUIRE(eventually([&] { return has_status(c, queued, "succeeded"); }));
 }
 
+TEST_CASE("core budget: one core runs one job at a time, in queue order") {
+  TempDir dir;
+  ScriptedEngine engine;
+  server::ServiceConfig cfg = scripted(engine, 2);
+  cfg.jobs.cores = 1;  // two workers, one core: the second job waits for the first's core
+  TestServer srv(dir.file("jobs.db"), cfg);
+  auto c = srv.client();
+  const std::string a = submit(c), b = submit(c);
+  REQUIRE(eventually([&] { return has_status(c, a, "running"); }));
+  // Give the second worker every chance to start b if the budget did not hold it back.
+  for (int k = 0; k < 50 && engine.started.load() < 2; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  CHECK(engine.started.load() == 1);
+  CHECK(has_status(c, b, "queued"));
+  engine.release = true;
+  REQUIRE(eventually([&] { return has_status(c, b, "succeeded"); }));
+  CHECK(has_status(c, a, "succeeded"));
+}
+
 TEST_CASE("history: newest first, filters, pagination that neither repeats nor skips") {
   TempDir dir;
   ScriptedEngine engine;
