@@ -1,6 +1,9 @@
 // Engine throughput: a dense, loaded, sheared packing of N disks; prints particle-steps per second
 // over the shear stage. Usage:
 //   engine_throughput [--particles N] [--threads T] [--steps S] [--rolling MU_R] [--seed K]
+//                     [--skin S_OVER_MEAN_R] [--friction MU]
+// --skin sets the Verlet skin as a multiple of the mean radius (default 0.2, the engine's);
+// --friction the shearing friction (default 0.5; 0 takes the engine's frictionless path).
 // The scene mirrors ../shared/bench/lammps (diameters uniform 0.35–1.05 mm, Hertz–Mindlin with
 // history, mu = 0.5, 100 kPa, shear at I ~ 1e-3), inside sawtooth platens and fixed side walls.
 #include <chrono>
@@ -23,6 +26,8 @@ struct Options {
   std::int64_t steps = 20000;
   double rolling = 0.0;
   std::uint64_t seed = 1;
+  double skin = 0.0;  // x mean radius; 0 = the engine's default
+  double friction = 0.5;
 };
 
 Options parse(int argc, char** argv) {
@@ -40,6 +45,10 @@ Options parse(int argc, char** argv) {
       o.rolling = std::atof(v);
     else if (a == "--seed")
       o.seed = std::strtoull(v, nullptr, 10);
+    else if (a == "--skin")
+      o.skin = std::atof(v);
+    else if (a == "--friction")
+      o.friction = std::atof(v);
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       std::exit(2);
@@ -75,6 +84,8 @@ int main(int argc, char** argv) {
   c.domain_lo = {-0.3 * width, -0.3 * height};
   c.domain_hi = {1.3 * width, 1.3 * height};
   c.threads = o.threads;
+  // Mean radius of the uniform size distribution: (r_min + r_max) / 2.
+  if (o.skin > 0.0) c.skin = o.skin * 0.5 * (r_min + r_max);
   Material prep;
   prep.friction = 0.1;
   prep.wall_friction = 0.1;
@@ -117,6 +128,7 @@ int main(int argc, char** argv) {
 
   Material shear;  // physics.md §1 defaults: mu 0.5 / 0.9, damping ratios 1
   shear.rolling_friction = o.rolling;
+  shear.friction = o.friction;
   w.set_material(shear);
   // Shear at inertial number I = gamma_dot d50 sqrt(rho / sigma) = 1e-3 with gamma_dot = v /
   // h_band, h_band = 10 d50 (physics.md §3.1).
@@ -141,6 +153,7 @@ int main(int argc, char** argv) {
       static_cast<double>(w.contact_count()) / static_cast<double>(o.particles),
       static_cast<double>(w.pair_list().entries()) / static_cast<double>(o.particles),
       static_cast<long long>(w.neighbor_builds() - builds0), w.last_step().max_overlap_ratio);
+  std::printf("skin %.3g mm, friction %.3g\n", w.skin() * 1e3, o.friction);
   std::printf("particle_steps_per_s=%.4g\n", rate);
   return 0;
 }

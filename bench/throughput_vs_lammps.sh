@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Engine throughput against LAMMPS in the same run (docs/BENCHMARKS.md): 1 000, 4 000, 10 000 and
+# 40 000 disks, 1 and 2 threads / MPI ranks, interleaved so both see the same machine.
+#
+#   bench/throughput_vs_lammps.sh BUILD_DIR SCRATCH [REPS]
+#
+# LAMMPS: the peer input set of ../shared/bench/lammps (gran/hertz/history, 2D, mu 0.5, the same
+# diameters, stiffness and step), copied to SCRATCH. Its 10 000-disk packing is prepared by its
+# own in.prep (shear0.data); 1 000 and 4 000 by the same in.prep on a smaller lattice (40 x 25,
+# 80 x 50 sites); 40 000 is the 10 000 packing replicated 2 x 2 (periodic, so the copies join
+# seamlessly).
+# Timed steps give each run >= ~10 s. Needs lmp, mpirun (apt-get install lammps openmpi-bin).
+set -euo pipefail
+BUILD=$(cd "$1" && pwd)
+SCRATCH=$2
+REPS=${3:-2}
+PEER=$(cd "$(dirname "$0")/../../shared/bench/lammps" 2>/dev/null && pwd || true)
+[ -n "$PEER" ] || { echo "the LAMMPS peer set ../shared/bench/lammps is missing" >&2; exit 2; }
+MPIRUN=${MPIRUN:-"mpirun -np 2 --allow-run-as-root --oversubscribe"}
+mkdir -p "$SCRATCH"
+cd "$SCRATCH"
+
+prepare() {  # prepare N NX NY: a packing of NX x NY disks in lammps-N/shear0.data
+  local n=$1 nx=$2 ny=$3 dir=lammps-$1
+  mkdir -p "$dir"
+  cp "$PEER"/in.* "$PEER"/pair_*.lmp "$dir"/
+  if [ ! -f "$dir/shear0.data" ]; then
+    sed -i "s/^region          box block 0 125 0 80/region          box block 0 $nx 0 $ny/" \
+      "$dir/in.prep"
+    (cd "$dir" && $MPIRUN lmp -in in.prep -log log.prep > prep.out 2>&1)
+  fi
+  rm -f "$dir/shear0.restart"  # every size starts from its data file (history rebuilt in warm-up)
+}
+prepare 1000 40 25
+prepare 4000 80 50
+for n in 10000 40000; do  # the peer's own 10 000 packing; 40 000 = it replicated 2 x 2
+  mkdir -p lammps-$n
+  cp "$PEER"/in.* "$PEER"/pair_*.lmp "$PEER"/shear0.data lammps-$n/
+done
+sed -i '/read_restart shear0.restart"$/a replicate       2 2 1' lammps-40000/in.shear
+
+lammps_rate() {  # lammps_rate N NP STEPS -> particle-steps/s of the timed run
+  local n=$1 np=$2 steps=$3 dir=lammps-$1 cmd=lmp log
+  log=log.shear.np$np
+  [ "$np" = 2 ] && cmd="$MPIRUN lmp"
+  (cd "$dir" && $cmd -in in.shear -var pstyle hh -var nsteps "$steps" -var skin 7.0e-5 \
+     -var newt on -var ndump 0 -log "$log" > /dev/null 2>&1)
+  awk -v s="$steps" '/^TIMED_RUN_BEGIN/{on=1} /^TIMED_RUN_END/{on=0}
+       on && /^Loop time of/{t+=$4; n=$(NF-1)} END{printf "%.4g", n*s/t}' "$dir/$log"
+}
+ours_rate() {  # ours_rate N THREADS STEPS
+  "$BUILD/bench/engine_throughput" --particles "$1" --threads "$2" --steps "$3" 2>/dev/null |
+    awk -F= '/particle_steps_per_s/{print $2}'
+}
+
+echo "size threads rep shearbox lammps ratio"
+for n in 1000 4000 10000 40000; do
+  steps=$(( 150000000 / n ))
+  for t in 1 2; do
+    for r in $(seq 1 "$REPS"); do
+      s=$(( t == 1 ? steps : 2 * steps ))
+      a=$(ours_rate "$n" "$t" "$s")
+      b=$(lammps_rate "$n" "$t" "$s")
+      echo "$n $t $r $a $b $(python3 -c "print('%.2f' % ($a / $b))")"
+    done
+  done
+done
