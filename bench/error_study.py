@@ -62,6 +62,11 @@ def cases():
              specimen__box_height_mm=14, analysis__window_height_mm=7)
         for seed in (2, 3, 4, 5):
             case(f"seed{seed}", "seed", seed, seed=seed)
+        # The same seeds at the fast candidate: its mean over 5 specimens against the base's
+        # says whether a difference is systematic or the seed scatter.
+        for seed in (2, 3, 4, 5):
+            case(f"fast-seed{seed}", "fast seed", seed, seed=seed, test__inertial_number=2e-3,
+                 numerics__time_step_safety=1.0)
     return out
 
 
@@ -143,6 +148,8 @@ def report(out_dir, all_cases):
     scatter = {}
     for preset in refs:
         vals = [r for r in table if r["preset"] == preset and r["factor"] in ("seed", "base")]
+        fast = [r for r in table if r["preset"] == preset and
+                (r["factor"] == "fast seed" or r["case"].endswith("I0.002-safety1.0"))]
         if len(vals) >= 2:
             scatter[preset] = {}
             for k in KEYS:
@@ -150,15 +157,23 @@ def report(out_dir, all_cases):
                 mean = sum(xs) / len(xs)
                 scatter[preset][k] = math.sqrt(sum((x - mean) ** 2 for x in xs) / (len(xs) - 1))
             scatter[preset]["n"] = len(vals)
+            # Means over the seeds at the base and at the fast candidate, and their difference.
+            for label, group in (("base_mean", vals), ("fast_mean", fast)):
+                scatter[preset][label] = {
+                    k: sum(r[k] for r in group) / len(group) for k in KEYS if group} if group else {}
+            scatter[preset]["n_fast"] = len(fast)
     # Pareto front per preset over (cpu_s, normalised_error), among the numerical settings
     # (seeds and box size are not settings one trades for time).
     for preset in refs:
-        cand = [r for r in table if r["preset"] == preset and r["factor"] not in ("seed", "box")]
+        cand = [r for r in table if r["preset"] == preset and
+                r["factor"] not in ("seed", "box", "fast seed")]
         for r in cand:
             r["pareto"] = not any(o is not r and o["cpu_s"] <= r["cpu_s"] and
                                   o["normalised_error"] <= r["normalised_error"] and
                                   (o["cpu_s"] < r["cpu_s"] or
                                    o["normalised_error"] < r["normalised_error"]) for o in cand)
+    for r in table:
+        r.setdefault("pareto", False)
     with open(os.path.join(out_dir, "study.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(table[0].keys()) + ["pareto"], extrasaction="ignore")
         w.writeheader()
@@ -180,6 +195,11 @@ def report(out_dir, all_cases):
                      f"the base settings): peak φds {s['peak_phi_ds_deg']:.2f}°, end φds "
                      f"{s['end_phi_ds_deg']:.2f}°, peak ψ {s['peak_psi_deg']:.2f}°, θR "
                      f"{s['theta_R_deg']:.2f}°.")
+        b, f = s.get("base_mean", {}), s.get("fast_mean", {})
+        if b and f and s["n_fast"] >= 2:
+            lines.append(f"Means over seeds, preset {preset}: base ({s['n']} seeds) / fast "
+                         f"I 2e-3 + safety 1.0 ({s['n_fast']} seeds): " + ", ".join(
+                             f"{k} {b[k]:.2f} / {f[k]:.2f} (Δ {f[k] - b[k]:+.2f})" for k in KEYS))
     open(os.path.join(out_dir, "study.md"), "w").write("\n".join(lines) + "\n")
     svg(os.path.join(out_dir, "study.svg"), table)
     print("\n".join(lines))

@@ -21,6 +21,7 @@ class Writer {
   }
   template <class T>
   void vec(const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
     pod(static_cast<std::uint64_t>(v.size()));
     out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
@@ -28,6 +29,7 @@ class Writer {
     pod(static_cast<std::uint64_t>(s.size()));
     out_.append(s);
   }
+  void flag(bool b) { pod(static_cast<std::uint8_t>(b ? 1 : 0)); }
   std::string take() { return std::move(out_); }
 
  private:
@@ -55,6 +57,11 @@ class Reader {
     v.resize(n);
     std::memcpy(v.data(), in_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
+  }
+  void flag(bool& b) {  // a byte, not a bool: any stored value reads as a valid bool
+    std::uint8_t v = 0;
+    pod(v);
+    b = v != 0;
   }
   void str(std::string& s) {
     std::uint64_t n = 0;
@@ -87,7 +94,7 @@ void fields(IO& io, C& c) {
        {&p.x, &p.y, &p.vx, &p.vy, &p.theta, &p.omega, &p.fx, &p.fy, &p.torque, &p.radius, &p.mass,
         &p.inv_mass, &p.inv_inertia, &p.applied_fx, &p.applied_fy, &p.applied_torque})
     io.vec(*v);
-  io.pod(p.has_applied_loads);
+  io.flag(p.has_applied_loads);
   io.vec(c.world.bodies);
   for (auto* l : {&c.world.pairs, &c.world.wall_pairs}) {
     io.vec(l->start);
@@ -104,7 +111,7 @@ void fields(IO& io, C& c) {
   io.pod(c.world.dt);
   io.pod(c.world.time);
   io.pod(c.world.steps);
-  io.pod(c.world.rolling);
+  io.flag(c.world.rolling);
   io.pod(c.world.last);
   io.pod(c.servo_v_integral);
   io.pod(c.servo_w_integral);

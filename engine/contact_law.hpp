@@ -77,12 +77,18 @@ inline ContactForce hertz_mindlin(const ContactCoefficients& c, const ContactKin
 // Rolling resistance, elastic–plastic spring–dashpot (Ai et al. 2011 model C), physics.md §2.4.
 // w_rel = omega_first - omega_second; returns the moment on the first body (the second gets -M).
 // kt is the tangential stiffness (k_r = kt R*^2); i_roll the equivalent rolling inertia I_r.
-inline double rolling_moment(const ContactCoefficients& c, double r_star, double kt, double fn,
-                             double i_roll, double w_rel, double dt, double& mr_spring) {
+inline double rolling_moment_with(const ContactCoefficients& c, double r_star, double kt, double fn,
+                                  double c_r, double w_rel, double dt, double& mr_spring) {
   const double kr = kt * r_star * r_star;
   mr_spring -= kr * w_rel * dt;
-  const double dashpot = -c.rolling_damping_coef * std::sqrt(i_roll * kr) * w_rel;
-  return cap_spring_dashpot(mr_spring, dashpot, c.rolling_friction * r_star * fn);
+  return cap_spring_dashpot(mr_spring, -c_r * w_rel, c.rolling_friction * r_star * fn);
+}
+// c_r = 2 eta_r sqrt(I_r k_r) is the rolling dashpot coefficient; rolling_moment_with takes it
+// from a caller that has it in closed form (the pair pass: one square root fewer per contact).
+inline double rolling_moment(const ContactCoefficients& c, double r_star, double kt, double fn,
+                             double i_roll, double w_rel, double dt, double& mr_spring) {
+  const double c_r = c.rolling_damping_coef * std::sqrt(i_roll * kt * r_star * r_star);
+  return rolling_moment_with(c, r_star, kt, fn, c_r, w_rel, dt, mr_spring);
 }
 
 // Energy bookkeeping of one contact over one step (docs/NUMERICS.md §8): the energy the contact
@@ -98,10 +104,20 @@ inline double tangential_dissipation(double ft, double vt, double s_old, double 
                                      double dt) {
   return ft * vt * dt - (s_new * s_new - s_old * s_old) / (2.0 * kt);
 }
+// The same with 1 / (2 kt) given.
+inline double tangential_dissipation_inv(double ft, double vt, double s_old, double s_new,
+                                         double inv_2kt, double dt) {
+  return ft * vt * dt - (s_new * s_new - s_old * s_old) * inv_2kt;
+}
 // Rolling: moment m on the first body, w_rel = omega_first - omega_second; spring m_old -> m_new.
 inline double rolling_dissipation(double m, double w_rel, double m_old, double m_new, double kr,
                                   double dt) {
   return -m * w_rel * dt - (m_new * m_new - m_old * m_old) / (2.0 * kr);
+}
+// The same with 1 / (2 kr) given.
+inline double rolling_dissipation_inv(double m, double w_rel, double m_old, double m_new,
+                                      double inv_2kr, double dt) {
+  return -m * w_rel * dt - (m_new * m_new - m_old * m_old) * inv_2kr;
 }
 
 }  // namespace shearbox

@@ -133,7 +133,8 @@ void World::derive() {
   pair_r_star_.resize(entries);
   pair_m_star_.resize(entries);
   pair_inv_r_min_.resize(entries);
-  pair_i_roll_.resize(rolling_ ? entries : 0);
+  pair_roll_damp_.resize(rolling_ ? entries : 0);
+  pair_inv_r_star2_.resize(rolling_ ? entries : 0);
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
       const std::uint32_t j = pairs_.other[k];
@@ -142,8 +143,15 @@ void World::derive() {
       pair_m_star_[k] = mi * mj / (mi + mj);
       pair_inv_r_min_[k] = 1.0 / std::min(ri, rj);
       // I_r: disks rolling about their contact point, I + m r^2 = 1.5 m r^2 (Ai et al. 2011).
-      if (rolling_)
-        pair_i_roll_[k] = 1.0 / (1.0 / (1.5 * mi * ri * ri) + 1.0 / (1.5 * mj * rj * rj));
+      if (rolling_) {
+        const double i_roll = 1.0 / (1.0 / (1.5 * mi * ri * ri) + 1.0 / (1.5 * mj * rj * rj));
+        const double r_star = pair_r_star_[k], m_star = pair_m_star_[k];
+        // c_r = 2 eta_r sqrt(I_r k_r), k_r = kt_coef sqrt(R* delta) R*^2, in terms of the pass's
+        // damping scale sqrt(m* sqrt(R* delta)): c_r = this * that.
+        pair_roll_damp_[k] = pair_coef_.rolling_damping_coef * r_star *
+                             std::sqrt(i_roll * pair_coef_.kt_coef / m_star);
+        pair_inv_r_star2_[k] = 1.0 / (r_star * r_star);
+      }
     }
 
   // Split rows so each thread gets about the same number of list entries.
@@ -412,6 +420,7 @@ void World::pair_forces(int t) {
   double* __restrict const cdamp = s.touch_damp.data();
   const ContactCoefficients c = pair_coef_;
   const double dt = dt_;
+  const double half_inv_kt_coef = 0.5 / c.kt_coef;  // 1 / (2 kt) = this / sqrt(R* delta)
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
   double d_normal = 0.0, d_tangential = 0.0, d_rolling = 0.0;
   std::int64_t contacts = 0;
@@ -479,9 +488,11 @@ void World::pair_forces(int t) {
       kin.vt = -dvx * ny + dvy * nx - (wi * ai + w[j] * aj);
       const double s_old = ft[k];
       const ContactForce f = hertz_mindlin_at<Frictional>(c, kin, ca[q], cdamp[q], dt, ft[k]);
+      [[maybe_unused]] double inv_2kt = 0.0;  // 1 / (2 kt), for the energy accounts
       if constexpr (Energy) {
+        inv_2kt = half_inv_kt_coef / ca[q];
         d_normal += normal_dissipation((2.0 / 3.0) * f.kn * delta, f.fn, kin.vn, dt);
-        d_tangential += tangential_dissipation(f.ft, kin.vt, s_old, ft[k], f.kt, dt);
+        d_tangential += tangential_dissipation_inv(f.ft, kin.vt, s_old, ft[k], inv_2kt, dt);
       }
       // Force on i: -fn n + ft t, with t = (-ny, nx); j gets the opposite. Both torques are
       // a * ft (lever arm a n on i and -a n on j, force +-ft t).
@@ -494,11 +505,11 @@ void World::pair_forces(int t) {
       tq[j] += aj * f.ft;
       if constexpr (Rolling) {
         const double m_old = mr[k];
-        const double mroll =
-            rolling_moment(c, kin.r_star, f.kt, f.fn, pair_i_roll_[k], wi - w[j], dt, mr[k]);
+        const double mroll = rolling_moment_with(
+            c, kin.r_star, f.kt, f.fn, pair_roll_damp_[k] * cdamp[q], wi - w[j], dt, mr[k]);
         if constexpr (Energy)
-          d_rolling += rolling_dissipation(mroll, wi - w[j], m_old, mr[k],
-                                           f.kt * kin.r_star * kin.r_star, dt);
+          d_rolling += rolling_dissipation_inv(mroll, wi - w[j], m_old, mr[k],
+                                               inv_2kt * pair_inv_r_star2_[k], dt);
         tqi += mroll;
         tq[j] -= mroll;
       }

@@ -205,8 +205,10 @@ class World {
   WallSet walls_;
   NeighborSearch search_;
   ContactList pairs_, wall_pairs_;
-  // Per pair entry, computed at each list build: R*, m*, 1 / min(r), and I_r while rolling.
-  std::vector<double> pair_r_star_, pair_m_star_, pair_inv_r_min_, pair_i_roll_;
+  // Per pair entry, computed at each list build: R*, m*, 1 / min(r), and while rolling the
+  // rolling dashpot coefficient over the damping scale and 1 / R*^2.
+  std::vector<double> pair_r_star_, pair_m_star_, pair_inv_r_min_, pair_roll_damp_,
+      pair_inv_r_star2_;
   std::unique_ptr<ThreadTeam> team_;
   std::vector<ThreadScratch> scratch_;
   std::vector<std::uint32_t> row_begin_;  // thread t owns particle rows [row_begin_[t], [t+1])
