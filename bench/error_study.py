@@ -212,7 +212,7 @@ def svg(path, table):
     pw = (W - M * (len(presets) + 1)) / len(presets)
     colors = {"reference": "#000", "base": "#d62728", "time_step_safety": "#1f77b4",
               "inertial_number": "#2ca02c", "record_interval_mm": "#9467bd", "combined": "#ff7f0e",
-              "box": "#8c564b", "seed": "#7f7f7f"}
+              "box": "#8c564b", "seed": "#7f7f7f", "fast seed": "#17becf"}
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" '
            f'font-family="sans-serif" font-size="11">', f'<rect width="{W}" height="{H}" '
            'fill="white"/>']
@@ -254,7 +254,8 @@ def svg(path, table):
                 out.append(f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="7" fill="none" '
                            'stroke="#000"/>')
             if r["factor"] in ("base", "combined", "reference"):
-                out.append(f'<text x="{cx + 8:.1f}" y="{cy - 6:.1f}">{r["case"][2:]}</text>')
+                label = "reference" if r["factor"] == "reference" else r["case"][2:]
+                out.append(f'<text x="{cx + 8:.1f}" y="{cy - 6:.1f}">{label}</text>')
         out.append(f'<text x="{x0 + pw / 2}" y="{H - M + 30}" text-anchor="middle">CPU time of '
                    'the run (s, log)</text>')
     out.append(f'<text x="14" y="{H / 2}" transform="rotate(-90 14 {H / 2})" '
@@ -264,7 +265,7 @@ def svg(path, table):
     for k, c in colors.items():
         out.append(f'<circle cx="{lx}" cy="{ly - 4}" r="4" fill="{c}"/><text x="{lx + 7}" '
                    f'y="{ly}">{k}</text>')
-        lx += 12 + 7 * len(k)
+        lx += 12 + 6 * len(k)
     out.append("</svg>")
     open(path, "w").write("\n".join(out) + "\n")
 
