@@ -238,7 +238,13 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
                          std::uint64_t ticket) {
   // Every path takes its turn for cores, with 0 cores when it will not run, so that the tickets
   // behind it are served.
-  const std::optional<JobRow> row = store_.get(id);
+  std::optional<JobRow> row;
+  try {
+    row = store_.get(id);
+  } catch (...) {
+    acquire_cores(ticket, 0);  // a disk error must not stall the tickets behind this one
+    throw;
+  }
   JobSpec spec;
   int cores = 0;
   std::optional<json> invalid;
