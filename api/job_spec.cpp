@@ -60,7 +60,7 @@ const std::vector<Field>& fields() {
                "normal viscous damping, fraction of critical", material.damping_ratio_normal),
       SB_FIELD("/material/damping_ratio_shear", "", 0, 1, false,
                "shear viscous damping, fraction of critical", material.damping_ratio_shear),
-      SB_FIELD("/test/normal_stress_kPa", "kPa", 1, 5000, false,
+      SB_FIELD("/test/normal_stress_kPa", "kPa", 1, 10000, false,
                "normal stress held by the platen servo", test.normal_stress_kPa),
       SB_FIELD("/test/max_displacement_mm", "mm", 0.1, 20, false,
                "shear displacement at which the test ends", test.max_displacement_mm),

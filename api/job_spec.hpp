@@ -99,7 +99,13 @@ const std::vector<FieldInfo>& numeric_fields();
 // Hard limits enforced at submission (api/job_spec.cpp says why each is where it is).
 struct JobLimits {
   std::size_t max_particles = 50'000;
-  double max_particle_steps = 2e11;
+  double max_particle_steps = 2e11;  // the estimate's limit at submission
+  // The work a run may really take before it stops with stage_limit (RunControl's budget).
+  // [choice] Twice the submission limit: the estimate (estimated_particle_steps) can be short by
+  // a slow consolidation or a shrinking step, and a run near the limit should not be lost to
+  // that, while a run that consolidates for ever still stops within a known time.
+  double run_budget_factor = 2.0;
+  double run_budget() const { return run_budget_factor * max_particle_steps; }
 };
 
 // Presets A–K of physics.md Table 1, as full specs.

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/job_spec.hpp"
+#include "engine/run_control.hpp"
 
 namespace shearbox::fuzz {
 
@@ -33,7 +34,9 @@ inline nlohmann::json random_request(std::uint64_t seed) {
                    {"consolidation_friction", uni(0.0, 1.0)},
                    {"tooth_height_mm", uni(0.0, 1.0)},
                    {"tooth_pitch_mm", uni(0.3, 2.0)}};
-  if (u01(rng) < 0.3) r["specimen"]["thickness_mm"] = logu(0.5, 1000.0);
+  // [choice] The thickness in 60 % of cases: at the presets' b = 1 m most soft or highly
+  // stressed specs are refused by the overlap estimate and never reach the engine.
+  if (u01(rng) < 0.6) r["specimen"]["thickness_mm"] = logu(0.5, 1000.0);
   r["material"] = {{"friction", uni(0.0, 2.0)},
                    {"wall_friction", uni(0.0, 2.0)},
                    {"rolling_friction", u01(rng) < 0.3 ? 0.0 : uni(0.0, 1.0)},
@@ -43,7 +46,7 @@ inline nlohmann::json random_request(std::uint64_t seed) {
                    {"shear_modulus_GPa", logu(0.1, 100.0)},
                    {"density_kg_m3", logu(500.0, 10000.0)}};
   const double max_u = uni(0.1, 0.4);
-  r["test"] = {{"normal_stress_kPa", logu(1.0, 5000.0)},
+  r["test"] = {{"normal_stress_kPa", logu(1.0, 10000.0)},
                {"max_displacement_mm", max_u},
                {"inertial_number", logu(1e-4, 0.1)},
                {"record_interval_mm", uni(0.005, max_u)}};
@@ -57,8 +60,16 @@ inline nlohmann::json random_request(std::uint64_t seed) {
 // validation with the limit named, which is one of the outcomes under test.
 inline JobLimits fuzz_limits() {
   JobLimits l;
-  l.max_particle_steps = 3e8;
+  l.max_particle_steps = 1e8;
   return l;
+}
+
+// The run-time budget that goes with the limits, as the service sets it: no case can take more
+// than this much work, whatever it does.
+inline RunControl fuzz_control(const JobLimits& l) {
+  RunControl c;
+  c.max_particle_steps = l.run_budget();
+  return c;
 }
 
 }  // namespace shearbox::fuzz

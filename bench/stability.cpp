@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -26,11 +27,12 @@ struct Outcome {
 };
 
 Outcome run_case(const json& request, const JobLimits& limits = {}) {
+  const RunControl control = fuzz::fuzz_control(limits);
   const auto t0 = std::chrono::steady_clock::now();
   Outcome o;
   try {
     const JobSpec spec = parse_job_spec(request, limits);
-    const auto out = run_job(spec, RunControl{});
+    const auto out = run_job(spec, control);
     const json& p = out->parameters;
     char buf[256];
     std::snprintf(buf, sizeof buf,
@@ -43,10 +45,12 @@ Outcome run_case(const json& request, const JobLimits& limits = {}) {
     o = {"invalid_spec", e.errors().front().pointer + ": " + e.errors().front().message};
   } catch (const JobFailed& e) {
     const json& p = e.problem();
-    std::string d = p.value("quantity", std::string()) + " " +
-                    (p.contains("value") ? std::to_string(p["value"].get<double>()) : "") +
-                    " limit " +
-                    (p.contains("limit") ? std::to_string(p["limit"].get<double>()) : "");
+    std::string d =
+        !p.contains("quantity")
+            ? p.value("detail", std::string())
+            : p.value("quantity", std::string()) + " " +
+                  (p.contains("value") ? std::to_string(p["value"].get<double>()) : "") +
+                  " limit " + (p.contains("limit") ? std::to_string(p["limit"].get<double>()) : "");
     o = {p["type"].get<std::string>(), d};
   }
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -107,9 +111,9 @@ int main(int argc, char** argv) {
     };
     const std::vector<Case> cases = {
         {"sigma_n 1 kPa", {{"test", {{"normal_stress_kPa", 1}}}}},
-        {"sigma_n 5 MPa (range max)", {{"test", {{"normal_stress_kPa", 5000}}}}},
-        {"sigma_n 5 MPa, b = d50",
-         {{"test", {{"normal_stress_kPa", 5000}}}, {"specimen", {{"thickness_mm", 0.7}}}}},
+        {"sigma_n 10 MPa (range max)", {{"test", {{"normal_stress_kPa", 10000}}}}},
+        {"sigma_n 10 MPa, b = d50",
+         {{"test", {{"normal_stress_kPa", 10000}}}, {"specimen", {{"thickness_mm", 0.7}}}}},
         {"friction 0", {{"material", {{"friction", 0}, {"wall_friction", 0}}}}},
         {"friction 1", {{"material", {{"friction", 1}, {"wall_friction", 1}}}}},
         {"size ratio 1.0 (monodisperse)", {{"specimen", {{"dmax_over_dmin", 1.0}}}}},
@@ -127,6 +131,20 @@ int main(int argc, char** argv) {
       r.merge_patch(c.patch);
       print(c.name, run_case(r));
     }
+  }
+  if (what == "fuzz-validate") {
+    // Validation alone, tallied by the first field named: how much of the fuzz reaches the engine.
+    const int n = argc > 2 ? std::atoi(argv[2]) : 300;
+    std::map<std::string, int> tally;
+    for (int k = 1; k <= n; ++k) {
+      try {
+        (void)parse_job_spec(fuzz::random_request(k), fuzz::fuzz_limits());
+        ++tally["valid"];
+      } catch (const SpecError& e) {
+        ++tally[e.errors().front().pointer];
+      }
+    }
+    for (const auto& [name, count] : tally) std::printf("%-40s %d\n", name.c_str(), count);
   }
   if (what == "fuzz" || what == "all") {
     const int n = argc > 2 ? std::atoi(argv[2]) : 300;

@@ -174,6 +174,7 @@ int run_command(int argc, char** argv) {
   ProgressBar bar;
   RunControl control;
   control.cancel = &g_cancel;
+  control.max_particle_steps = JobLimits{}.run_budget();  // the limits parse_job_spec checked
   control.on_progress = [&](const Progress& p) { bar(p); };
   std::optional<JobOutput> output;
   try {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
+#include <string_view>
 
 #include "errors.hpp"
 #include "packing.hpp"
@@ -155,6 +157,22 @@ SpecimenState measure_specimen(const World& w, const DirectShearSetup& s) {
   return st;
 }
 
+// The work budget's part in a stage's error message.
+std::string budget_note(const RunControl& control) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "the run's work budget of %.3g particle-steps is spent",
+                control.max_particle_steps);
+  return buf;
+}
+
+// Lowers a stage's step cap to what is left of the work budget, and says so in its message.
+void capped_by_budget(std::int64_t& max_steps, std::string_view& reason, std::int64_t left,
+                      const std::string& note) {
+  if (left >= max_steps) return;
+  max_steps = left;
+  reason = note;
+}
+
 // Stages 1 and 2 (physics.md §3): generation by radius expansion and consolidation under the
 // servo. Returns false when cancelled; the world is left at consolidation's end, still damped.
 template <class Report>
@@ -174,6 +192,10 @@ bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,
   GrowthSpec growth;
   growth.target_stress = 0.25 * s.normal_stress;
   growth.steps_per_event = static_cast<std::int64_t>(20.0 * std::max(1.0, s.box_height / 0.01));
+  const std::size_t n = direct_shear_particle_count(s);
+  const std::string budget = budget_note(control);
+  capped_by_budget(growth.max_steps, growth.limit_reason,
+                   budget_steps_left(control, n, w.step_count()), budget);
   if (grow_to_stress(
           w, growth, [&](const World& world) { return servo.stress(world); },
           [&] { return control.cancelled(); }) < 0)
@@ -186,6 +208,8 @@ bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,
   Stage consolidate;
   consolidate.name = "consolidating";
   consolidate.max_steps = s.max_consolidation_steps;
+  capped_by_budget(consolidate.max_steps, consolidate.limit_reason,
+                   budget_steps_left(control, n, w.step_count()), budget);
   consolidate.before_step = [&](World& world) { servo(world); };
   consolidate.done = [&](const World& world) {
     const double err = std::abs(servo.stress(world) / s.normal_stress - 1.0);
@@ -398,6 +422,9 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
   // stiffen, so allow three times that.
   shear.max_steps =
       static_cast<std::int64_t>(3.0 * s.max_displacement / (s.shear_velocity * w.dt())) + 100000;
+  const std::string budget = budget_note(control);
+  capped_by_budget(shear.max_steps, shear.limit_reason,
+                   budget_steps_left(control, w.particles().size(), w.step_count()), budget);
   if (run_stage(w, shear, control) == RunOutcome::cancelled) return std::nullopt;
   if (r.records.empty() || r.records.back().displacement < displacement(w) - 1e-12) record(w);
 

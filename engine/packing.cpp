@@ -57,9 +57,11 @@ std::int64_t grow_to_stress(World& world, const GrowthSpec& spec,
     }
     if (steps >= spec.max_steps) {
       world.set_local_damping(alpha);
-      throw StageLimitExceeded("radius growth reached " + std::to_string(stress) + " Pa of " +
-                               std::to_string(spec.target_stress) + " Pa in " +
-                               std::to_string(steps) + " steps");
+      throw StageLimitExceeded(
+          "radius growth reached " + std::to_string(stress) + " Pa of " +
+          std::to_string(spec.target_stress) + " Pa in " + std::to_string(steps) + " steps" +
+          (spec.limit_reason.empty() ? std::string()
+                                     : " (" + std::string(spec.limit_reason) + ")"));
     }
     // Slow down near the target so the packing is not overshot into large overlaps.
     const double gap = 1.0 - std::max(0.0, stress) / spec.target_stress;

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string_view>
 
 #include "vec2.hpp"
 #include "world.hpp"
@@ -27,6 +28,7 @@ struct GrowthSpec {
   double max_growth_per_event = 2e-3;  // relative radius growth per event, far from the target
   std::int64_t steps_per_event = 20;   // relaxation steps between growth events
   std::int64_t max_steps = 2'000'000;  // a growth that has not reached the target by then fails
+  std::string_view limit_reason;       // why max_steps is what it is, for the error message
   // Local damping while growing: growth pumps energy into the packing, and without it a large
   // box heats up and the grains collide hard (PFC's usual 0.7 for static equilibration).
   double local_damping = 0.7;

@@ -1,6 +1,7 @@
 #include "run_control.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "errors.hpp"
@@ -21,7 +22,10 @@ RunOutcome run_stage(World& world, const Stage& stage, const RunControl& control
     if (n % poll == 0 && control.cancelled()) return RunOutcome::cancelled;
     if (n >= stage.max_steps)
       throw StageLimitExceeded("stage '" + std::string(stage.name) + "' did not finish within " +
-                               std::to_string(stage.max_steps) + " steps");
+                               std::to_string(stage.max_steps) + " steps" +
+                               (stage.limit_reason.empty()
+                                    ? std::string()
+                                    : " (" + std::string(stage.limit_reason) + ")"));
     if (stage.before_step) stage.before_step(world);
     world.step();
     if (stage.record_due && stage.record_due(world) && control.on_record) control.on_record(world);
@@ -29,6 +33,15 @@ RunOutcome run_stage(World& world, const Stage& stage, const RunControl& control
   }
   progress(1.0);
   return RunOutcome::completed;
+}
+
+std::int64_t budget_steps_left(const RunControl& control, std::size_t particles,
+                               std::int64_t steps_taken) {
+  if (!std::isfinite(control.max_particle_steps) || particles == 0) return INT64_MAX;
+  const double left = std::floor(control.max_particle_steps / static_cast<double>(particles)) -
+                      static_cast<double>(steps_taken);
+  if (left <= 0.0) return 0;
+  return left >= 9e18 ? INT64_MAX : static_cast<std::int64_t>(left);
 }
 
 }  // namespace shearbox

@@ -3,8 +3,10 @@
 #pragma once
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string_view>
 
 namespace shearbox {
@@ -24,6 +26,10 @@ struct RunControl {
   const std::atomic<bool>* cancel = nullptr;         // set by another thread to stop the run
   std::int64_t cancel_check_every = 64;              // steps between looks at `cancel`
   std::int64_t progress_every = 2000;                // steps between progress reports
+  // The caller's work budget for the whole run, in particle-steps (particles x steps, the unit
+  // the service's limits are in): a scene caps each stage so that the run stops with
+  // StageLimitExceeded once it is spent, which bounds any run's time whatever its spec.
+  double max_particle_steps = std::numeric_limits<double>::infinity();
 
   bool cancelled() const { return cancel != nullptr && cancel->load(std::memory_order_relaxed); }
 };
@@ -43,8 +49,14 @@ struct Stage {
   std::function<double(const World&)> fraction;
   std::function<bool(const World&)> record_due;
   std::int64_t max_steps = INT64_MAX;  // a stage that has not finished by then stops the run
+  std::string_view limit_reason;       // why max_steps is what it is, for the error message
 };
 
 RunOutcome run_stage(World& world, const Stage& stage, const RunControl& control);
+
+// The steps left in `control`'s work budget for a world of `particles` that has taken
+// `steps_taken` steps in all (INT64_MAX when there is no budget, 0 when it is spent).
+std::int64_t budget_steps_left(const RunControl& control, std::size_t particles,
+                               std::int64_t steps_taken);
 
 }  // namespace shearbox

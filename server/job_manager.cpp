@@ -289,6 +289,7 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
   int last_written_stage = -2;
   RunControl control;
   control.cancel = cancel.get();
+  control.max_particle_steps = config_.limits.run_budget();
   int shown_stage = -1;
   double shown_fraction = 0.0;
   control.on_progress = [&](const Progress& reported) {

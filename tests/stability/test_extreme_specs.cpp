@@ -35,7 +35,7 @@ End run_request(const json& request, json* parameters = nullptr, json* problem =
     return End::invalid_spec;
   }
   try {
-    const auto out = run_job(spec, RunControl{});
+    const auto out = run_job(spec, fuzz::fuzz_control(limits));
     REQUIRE(out);
     if (parameters) *parameters = out->parameters;
     return End::ok;
@@ -66,9 +66,10 @@ TEST_CASE("extreme but valid specs finish or fail with a typed error") {
   r["test"]["normal_stress_kPa"] = 1;
   REQUIRE(run_request(r, &p) == End::ok);
   CHECK(p["max_overlap_ratio"].get<double>() < 0.05);
-  // 5 MPa at b = 1 m: the smallest disks would overlap by ~5.6 radii; refused at submission.
+  // 10 MPa (the range's top) at b = 1 m: the smallest disks would overlap by several radii;
+  // refused at submission, with the field named.
   r = small_d(0.2);
-  r["test"]["normal_stress_kPa"] = 5000;
+  r["test"]["normal_stress_kPa"] = 10000;
   CHECK(estimated_overlap_ratio(parse_job_spec(small_d(0.2))) > 0.3);  // preset D: 0.41
   CHECK(run_request(r) == End::invalid_spec);
   // 900 kPa passes the check (estimate 1.8) and runs: the estimate errs on the safe side.
@@ -83,9 +84,11 @@ TEST_CASE("extreme but valid specs finish or fail with a typed error") {
   } catch (const NumericalInstability& e) {
     CHECK(e.quantity() == "overlap_ratio");
   }
-  // ... and at b = d50 it runs.
+  // ... and at b = d50 it runs at 10 MPa, with overlaps well inside the engine's limit.
+  r["test"]["normal_stress_kPa"] = 10000;
   r["specimen"]["thickness_mm"] = 0.7;
-  CHECK(run_request(r, &p) == End::ok);
+  REQUIRE(run_request(r, &p) == End::ok);
+  CHECK(p["max_overlap_ratio"].get<double>() < 0.5);
   // Friction 0 and 1: the stronger the friction, the stronger the specimen.
   r = small_d(0.2);
   r["material"] = {{"friction", 0.0}, {"wall_friction", 0.0}};
@@ -116,11 +119,13 @@ TEST_CASE("extreme but valid specs finish or fail with a typed error") {
 }
 
 TEST_CASE("a fixed-seed fuzz of valid specs: no crash, no hang, every failure typed") {
-  // Small work limit so every case that runs stays short; bench/stability fuzz runs 300.
+  // Small work limit so every case that runs stays short (its run budget is twice that);
+  // bench/stability fuzz runs 600 at a larger limit.
+  constexpr int kCases = 150;
   JobLimits limits = fuzz::fuzz_limits();
   limits.max_particle_steps = 5e7;
   int ok = 0, rejected = 0, failed = 0;
-  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+  for (std::uint64_t seed = 1; seed <= kCases; ++seed) {
     switch (run_request(fuzz::random_request(seed), nullptr, nullptr, limits)) {
       case End::ok:
         ++ok;
@@ -133,7 +138,39 @@ TEST_CASE("a fixed-seed fuzz of valid specs: no crash, no hang, every failure ty
         break;
     }
   }
-  CHECK(ok + rejected + failed == 40);
+  CHECK(ok + rejected + failed == kCases);
   MESSAGE("fuzz: ", ok, " ran, ", rejected, " rejected by validation, ", failed, " failed typed");
   CHECK(ok > 0);  // the fuzz reaches the engine, not only validation
+}
+
+TEST_CASE("the run's work budget stops any stage once spent, and changes nothing within it") {
+  const DirectShearSetup setup = to_setup(parse_job_spec(small_d(0.2)));
+  const auto free_run = run_direct_shear(setup, RunControl{});
+  REQUIRE(free_run);
+  const double n = static_cast<double>(free_run->specimen.particle_count);
+  const double work = n * static_cast<double>(free_run->steps);
+  // A budget just above the work the run took: bit-identical records.
+  RunControl roomy;
+  roomy.max_particle_steps = work + n;
+  const auto within = run_direct_shear(setup, roomy);
+  REQUIRE(within);
+  REQUIRE(within->records.size() == free_run->records.size());
+  for (std::size_t k = 0; k < within->records.size(); ++k) {
+    CHECK(within->records[k].shear_force == free_run->records[k].shear_force);
+    CHECK(within->records[k].vertical_displacement == free_run->records[k].vertical_displacement);
+  }
+  // Spent in shearing, in consolidation, in generation: each a stage_limit naming the budget.
+  const double shear_work = n * static_cast<double>(free_run->shear_steps);
+  const double consolidation_work = n * static_cast<double>(free_run->specimen.consolidation_steps);
+  for (double budget :
+       {work - 0.5 * shear_work, work - shear_work - 0.5 * consolidation_work, 10.0 * n}) {
+    RunControl tight;
+    tight.max_particle_steps = budget;
+    try {
+      (void)run_direct_shear(setup, tight);
+      FAIL("expected stage_limit at a budget of ", budget);
+    } catch (const StageLimitExceeded& e) {
+      CHECK(std::string(e.what()).find("work budget") != std::string::npos);
+    }
+  }
 }
