@@ -14,6 +14,37 @@ namespace shearbox {
 namespace {
 // Rows per block of the pair pass: its per-block contact buffers stay in L1.
 constexpr std::uint32_t kPairBlockRows = 64;
+
+// Where the compiler can make function clones chosen at load time by the CPU (GCC and Clang on
+// x86-64, glibc's ifunc), the root pass gets an AVX2 clone beside the baseline one (SSE2, two
+// lanes). No other code is built for AVX2, so the binary still runs on any x86-64.
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__) && \
+    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#define SHEARBOX_CPU_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SHEARBOX_CPU_CLONES
+#endif
+
+// Pass 2 of the pair pass over the touching entries of a block. In: d2 the squared distance,
+// a the radius sum, damp m*, r_star R*. Out: d2 becomes 1 / distance, delta the overlap, a the
+// contact half-width sqrt(R* delta), damp the damping scale sqrt(m* a). Three dependent roots
+// and a division per contact; over contiguous arrays with independent iterations the loop is
+// vectorised, so their latencies overlap. Roots and quotients are correctly rounded in every
+// lane width, so results do not depend on which clone runs (and no multiply-add can form: no
+// product is added to anything).
+SHEARBOX_CPU_CLONES void contact_roots(std::uint32_t n, double* __restrict d2,
+                                       double* __restrict delta, double* __restrict a,
+                                       double* __restrict damp, const double* __restrict r_star) {
+  for (std::uint32_t q = 0; q < n; ++q) {
+    const double dist = std::sqrt(d2[q]);
+    const double overlap = a[q] - dist;
+    const double half_width = std::sqrt(r_star[q] * overlap);
+    d2[q] = 1.0 / dist;
+    delta[q] = overlap;
+    a[q] = half_width;
+    damp[q] = std::sqrt(damp[q] * half_width);
+  }
+}
 }  // namespace
 
 // Per-thread output of the force pass and the integration pass. Threads never share a line.
@@ -26,9 +57,9 @@ struct alignas(64) World::ThreadScratch {
   std::vector<BodyLoad> body;
   std::vector<FeatureContact> geometry;  // wall entries of one particle row
   // The touching pair entries of one block of rows (pair_forces): entry, row, distance, a,
-  // damping scale. Sized at each list build to the largest block.
+  // damping scale, R*, overlap. Sized at each list build to the largest block.
   std::vector<std::uint32_t> touch_entry, touch_row;
-  std::vector<double> touch_d, touch_a, touch_damp;
+  std::vector<double> touch_d, touch_a, touch_damp, touch_r_star, touch_delta;
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
   std::int64_t pair_contacts = 0, wall_contacts = 0;
   double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
@@ -190,6 +221,8 @@ void World::derive() {
     s.touch_d.resize(block_entries);
     s.touch_a.resize(block_entries);
     s.touch_damp.resize(block_entries);
+    s.touch_r_star.resize(block_entries);
+    s.touch_delta.resize(block_entries);
   }
   if (dt_ == 0.0)
     dt_ = config_.time_step.fixed > 0.0 ? config_.time_step.fixed
@@ -418,6 +451,8 @@ void World::pair_forces(int t) {
   double* __restrict const cd = s.touch_d.data();
   double* __restrict const ca = s.touch_a.data();
   double* __restrict const cdamp = s.touch_damp.data();
+  double* __restrict const cr = s.touch_r_star.data();
+  double* __restrict const cdelta = s.touch_delta.data();
   const ContactCoefficients c = pair_coef_;
   const double dt = dt_;
   const double half_inv_kt_coef = 0.5 / c.kt_coef;  // 1 / (2 kt) = this / sqrt(R* delta)
@@ -448,17 +483,13 @@ void World::pair_forces(int t) {
         ci[n] = i;
         cd[n] = d2;
         ca[n] = rs;
+        cr[n] = r_star[k];
+        cdamp[n] = m_star[k];
         ++n;
       }
     }
-    // Pass 2: the square roots (distance, overlap, contact half-width a, damping scale).
-    for (std::uint32_t q = 0; q < n; ++q) {
-      const double d = std::sqrt(cd[q]);
-      const double a = std::sqrt(r_star[ck[q]] * (ca[q] - d));
-      cd[q] = d;
-      ca[q] = a;
-      cdamp[q] = std::sqrt(m_star[ck[q]] * a);
-    }
+    // Pass 2: 1 / distance, overlap, contact half-width a, damping scale.
+    contact_roots(n, cd, cdelta, ca, cdamp, cr);
     // Pass 3: forces, in row order as one loop would give them (results do not depend on the
     // block size).
     std::uint32_t i = row0;
@@ -475,14 +506,14 @@ void World::pair_forces(int t) {
       }
       const std::uint32_t k = ck[q], j = other[k];
       const double dx = x[j] - xi, dy = y[j] - yi, rj = r[j];
-      const double d = cd[q], inv_d = 1.0 / d;
-      const double nx = dx * inv_d, ny = dy * inv_d, delta = ri + rj - d;
+      const double inv_d = cd[q], delta = cdelta[q];
+      const double nx = dx * inv_d, ny = dy * inv_d;
       // Contact point mid-way through the overlap: lever arms r - delta/2.
       const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
       const double dvx = vx[j] - vxi, dvy = vy[j] - vyi;
       ContactKinematics kin;
       kin.delta = delta;
-      kin.r_star = r_star[k];
+      kin.r_star = cr[q];
       kin.m_star = m_star[k];
       kin.vn = dvx * nx + dvy * ny;
       kin.vt = -dvx * ny + dvy * nx - (wi * ai + w[j] * aj);
