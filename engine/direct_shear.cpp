@@ -436,12 +436,18 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
     return q.normal_dissipation + q.tangential_dissipation + q.rolling_dissipation;
   };
   r.initial_energy = r0.kinetic_energy + r0.elastic_energy;
-  const double work = r.records.back().boundary_work - r0.boundary_work;
+  // The scale is the largest energy in play, the same one the stop rule at every record uses
+  // (there: the work so far or the stored energy at the start): in a normal test the work grows
+  // and the scale is the stage's work; in one that does almost no work (a frictionless specimen
+  // that slides) the stored energy keeps the ratio meaningful instead of dividing by ~0.
+  double scale = r.initial_energy;
+  for (const ShearRecord& q : r.records)
+    scale = std::max(scale, std::abs(q.boundary_work - r0.boundary_work));
   for (const ShearRecord& q : r.records) {
     const double residual =
         (q.boundary_work - r0.boundary_work) -
         (q.kinetic_energy + q.elastic_energy - r.initial_energy + dissipated(q) - dissipated(r0));
-    r.energy_balance_error = std::max(r.energy_balance_error, std::abs(residual) / std::abs(work));
+    r.energy_balance_error = std::max(r.energy_balance_error, std::abs(residual) / scale);
   }
   r.steps = w.step_count();
   r.shear_steps = w.step_count() - before_shear;

@@ -100,7 +100,9 @@ struct DirectShearResult {
   double max_overlap_ratio = 0.0;  // largest seen during shearing
   // Kinetic + elastic energy at the first record (unit: J), the zero of the records' balance.
   double initial_energy = 0.0;
-  // Largest |energy residual| over the records relative to the final boundary work.
+  // Largest |energy residual| over the records relative to the largest energy in play: the
+  // stage's boundary work (largest |work| up to any record), or the stored energy at the first
+  // record if that is larger (docs/NUMERICS.md §8).
   double energy_balance_error = 0.0;
   // The specimen came from a SpecimenCache (generation and consolidation skipped).
   bool specimen_from_cache = false;
