@@ -31,15 +31,14 @@ struct ContactForce {
 // slip the stored spring takes the capped total, so the dashpot acts inside the limit and a
 // contact that stops slipping holds the limit (physics.md §2.1: "dashpot inside the Coulomb
 // limit"; the same rule for the rolling spring, Ai et al. 2011 model C).
+// Written without branches (selects) so that a loop over contacts can be vectorised.
 inline double cap_spring_dashpot(double& spring, double dashpot, double limit) {
   const double total = spring + dashpot;
-  if (std::abs(total) > limit) {
-    spring = std::copysign(limit, total);
-    return spring;
-  }
+  const bool slip = std::abs(total) > limit;
   // The elastic part alone never exceeds the limit either, even while the dashpot opposes it.
-  if (std::abs(spring) > limit) spring = std::copysign(limit, spring);
-  return total;
+  const double held = std::copysign(std::min(std::abs(spring), limit), spring);
+  spring = slip ? std::copysign(limit, total) : held;
+  return slip ? spring : total;
 }
 
 // Hertz–Mindlin with viscous dashpots and Coulomb limit; updates the tangential history

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "contact_law.hpp"
+#include "pair_block.hpp"
 #include "errors.hpp"
 #include "wall_contact.hpp"
 
@@ -14,14 +15,18 @@ namespace shearbox {
 namespace {
 // Rows per block of the pair pass: its per-block contact buffers stay in L1.
 constexpr std::uint32_t kPairBlockRows = 64;
+// Per-contact arrays of the pair pass's block buffers (World::pair_forces).
+constexpr std::size_t kTouchArrays = 19;
 
 // Where the compiler can make function clones chosen at load time by the CPU (GCC and Clang on
 // x86-64, glibc's ifunc), the root pass gets an AVX2 clone beside the baseline one (SSE2, two
 // lanes). No other code is built for AVX2, so the binary still runs on any x86-64.
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__) && \
     !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#define SHEARBOX_HAS_CPU_DISPATCH 1
 #define SHEARBOX_CPU_CLONES __attribute__((target_clones("avx2", "default")))
 #else
+#define SHEARBOX_HAS_CPU_DISPATCH 0
 #define SHEARBOX_CPU_CLONES
 #endif
 
@@ -45,6 +50,31 @@ SHEARBOX_CPU_CLONES void contact_roots(std::uint32_t n, double* __restrict d2,
     damp[q] = std::sqrt(damp[q] * half_width);
   }
 }
+// Pass 3a of the pair pass (engine/pair_block.hpp), built twice: for baseline x86-64 and for
+// AVX2 (whose gathers let the compiler vectorise it), the second chosen when the CPU has it. No
+// FMA is enabled in either, so both round every operation alike: the same results.
+#if SHEARBOX_HAS_CPU_DISPATCH
+template <bool Rolling, bool Energy, bool Frictional>
+[[gnu::target("avx2")]] void pair_block_law_avx2(const ContactCoefficients& c, double dt,
+                                                std::uint32_t n, const pair_block::Bodies& b,
+                                                const pair_block::Contacts& o) {
+  pair_block::contact_law<Rolling, Energy, Frictional>(c, dt, n, b, o);
+}
+#endif
+template <bool Rolling, bool Energy, bool Frictional>
+void pair_block_law_base(const ContactCoefficients& c, double dt, std::uint32_t n,
+                         const pair_block::Bodies& b, const pair_block::Contacts& o) {
+  pair_block::contact_law<Rolling, Energy, Frictional>(c, dt, n, b, o);
+}
+template <bool Rolling, bool Energy, bool Frictional>
+void pair_block_law(const ContactCoefficients& c, double dt, std::uint32_t n,
+                    const pair_block::Bodies& b, const pair_block::Contacts& o) {
+#if SHEARBOX_HAS_CPU_DISPATCH
+  static const bool avx2 = __builtin_cpu_supports("avx2");  // a property of the machine
+  if (avx2) return pair_block_law_avx2<Rolling, Energy, Frictional>(c, dt, n, b, o);
+#endif
+  pair_block_law_base<Rolling, Energy, Frictional>(c, dt, n, b, o);
+}
 }  // namespace
 
 // Per-thread output of the force pass and the integration pass. Threads never share a line.
@@ -56,10 +86,12 @@ struct alignas(64) World::ThreadScratch {
   };
   std::vector<BodyLoad> body;
   std::vector<FeatureContact> geometry;  // wall entries of one particle row
-  // The touching pair entries of one block of rows (pair_forces): entry, row, distance, a,
-  // damping scale, R*, overlap. Sized at each list build to the largest block.
-  std::vector<std::uint32_t> touch_entry, touch_row;
-  std::vector<double> touch_d, touch_a, touch_damp, touch_r_star, touch_delta;
+  // The touching pair entries of one block of rows (pair_forces): entry, row and other disk in
+  // touch_index, kTouchArrays per-contact arrays in touch (pair_forces names them), each
+  // touch_block long: the largest block's entries, set at each list build.
+  std::size_t touch_block = 0;
+  std::vector<std::uint32_t> touch_index;
+  std::vector<double> touch;
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
   std::int64_t pair_contacts = 0, wall_contacts = 0;
   double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
@@ -216,13 +248,9 @@ void World::derive() {
       s.torque.assign(n, 0.0);
     }
     s.body.assign(walls_.bodies().size(), {});
-    s.touch_entry.resize(block_entries);
-    s.touch_row.resize(block_entries);
-    s.touch_d.resize(block_entries);
-    s.touch_a.resize(block_entries);
-    s.touch_damp.resize(block_entries);
-    s.touch_r_star.resize(block_entries);
-    s.touch_delta.resize(block_entries);
+    s.touch_block = block_entries;
+    s.touch_index.resize(3 * block_entries);
+    s.touch.resize(kTouchArrays * block_entries);
   }
   if (dt_ == 0.0)
     dt_ = config_.time_step.fixed > 0.0 ? config_.time_step.fixed
@@ -434,10 +462,8 @@ void World::pair_forces(int t) {
   double* const tq = t == 0 ? p.torque.data() : s.torque.data();
   const double* const x = p.x.data();
   const double* const y = p.y.data();
-  const double* const vx = p.vx.data();
-  const double* const vy = p.vy.data();
-  const double* const w = p.omega.data();
   const double* const r = p.radius.data();
+  const pair_block::Bodies bodies{x, y, p.vx.data(), p.vy.data(), p.omega.data(), r};
   const std::uint32_t* const start = pairs_.start.data();
   const std::uint32_t* const other = pairs_.other.data();
   const double* const r_star = pair_r_star_.data();
@@ -445,28 +471,56 @@ void World::pair_forces(int t) {
   const double* const inv_r_min = pair_inv_r_min_.data();
   double* const ft = pairs_.ft.data();
   double* const mr = pairs_.mr.data();
-  // Contacts of the current block of rows (ThreadScratch::touching).
-  std::uint32_t* __restrict const ck = s.touch_entry.data();
-  std::uint32_t* __restrict const ci = s.touch_row.data();
-  double* __restrict const cd = s.touch_d.data();
-  double* __restrict const ca = s.touch_a.data();
-  double* __restrict const cdamp = s.touch_damp.data();
-  double* __restrict const cr = s.touch_r_star.data();
-  double* __restrict const cdelta = s.touch_delta.data();
+  // Contacts of the current block of rows (ThreadScratch::touch_*).
+  const std::size_t block = s.touch_block;
+  std::uint32_t* __restrict const ck = s.touch_index.data();
+  std::uint32_t* __restrict const ci = ck + block;
+  std::uint32_t* __restrict const cj = ci + block;
+  double* const buf = s.touch.data();
+  double* __restrict const cd = buf;  // squared distance, then 1 / distance
+  double* __restrict const ca = buf + block;  // radius sum, then a = sqrt(R* delta)
+  double* __restrict const cdamp = buf + 2 * block;  // m*, then sqrt(m* a)
+  double* __restrict const cr = buf + 3 * block;
+  double* __restrict const cdelta = buf + 4 * block;
+  double* __restrict const cft = buf + 5 * block;
+  const pair_block::Contacts o{ci,
+                               cj,
+                               cd,
+                               cdelta,
+                               ca,
+                               cdamp,
+                               cr,
+                               buf + 6 * block,
+                               buf + 7 * block,
+                               cft,
+                               buf + 8 * block,
+                               buf + 9 * block,
+                               buf + 10 * block,
+                               buf + 11 * block,
+                               buf + 12 * block,
+                               buf + 13 * block,
+                               buf + 14 * block,
+                               buf + 15 * block,
+                               buf + 16 * block,
+                               buf + 17 * block,
+                               buf + 18 * block};
+  double* __restrict const croll = buf + 6 * block;
+  double* __restrict const cir2 = buf + 7 * block;
+  double* __restrict const cmr = buf + 8 * block;
   const ContactCoefficients c = pair_coef_;
   const double dt = dt_;
-  const double half_inv_kt_coef = 0.5 / c.kt_coef;  // 1 / (2 kt) = this / sqrt(R* delta)
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
   double d_normal = 0.0, d_tangential = 0.0, d_rolling = 0.0;
   std::int64_t contacts = 0;
 
-  // Rows go in blocks of three passes. The law needs three dependent square roots per contact
-  // (distance, sqrt(R* delta), sqrt(m* a)); inside one long loop body their latency serialises
-  // the contacts, so the roots get a short loop of their own whose iterations are independent.
+  // Rows go in blocks of passes over contiguous per-contact buffers. The law needs three
+  // dependent square roots and a division per contact, and in one long scalar loop their
+  // latencies serialise the contacts; split into passes whose iterations are independent, the
+  // roots (pass 2) and the law (pass 3a) are vectorised, and only the sums stay scalar (3b).
   const std::uint32_t row_end = row_begin_[static_cast<std::size_t>(t) + 1];
   for (std::uint32_t row0 = row_begin_[static_cast<std::size_t>(t)]; row0 < row_end;) {
     const std::uint32_t row1 = std::min(row_end, row0 + kPairBlockRows);
-    // Pass 1: which entries touch.
+    // Pass 1: which entries touch; their constants and spring histories go to the buffers.
     std::uint32_t n = 0;
     for (std::uint32_t i = row0; i < row1; ++i) {
       const double xi = x[i], yi = y[i], ri = r[i];
@@ -481,19 +535,27 @@ void World::pair_forces(int t) {
         }
         ck[n] = k;
         ci[n] = i;
+        cj[n] = j;
         cd[n] = d2;
         ca[n] = rs;
         cr[n] = r_star[k];
         cdamp[n] = m_star[k];
+        cft[n] = ft[k];
+        if constexpr (Rolling) {
+          croll[n] = pair_roll_damp_[k];
+          cmr[n] = mr[k];
+          if constexpr (Energy) cir2[n] = pair_inv_r_star2_[k];
+        }
         ++n;
       }
     }
     // Pass 2: 1 / distance, overlap, contact half-width a, damping scale.
     contact_roots(n, cd, cdelta, ca, cdamp, cr);
-    // Pass 3: forces, in row order as one loop would give them (results do not depend on the
-    // block size).
+    // Pass 3a: the law, contact by contact.
+    pair_block_law<Rolling, Energy, Frictional>(c, dt, n, bodies, o);
+    // Pass 3b: the sums, in row order as one loop would give them (results do not depend on
+    // the block size), and the springs back to the list.
     std::uint32_t i = row0;
-    double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], wi = w[i], ri = r[i];
     double fxi = 0.0, fyi = 0.0, tqi = 0.0;
     for (std::uint32_t q = 0; q < n; ++q) {
       if (ci[q] != i) {
@@ -502,51 +564,30 @@ void World::pair_forces(int t) {
         tq[i] += tqi;
         fxi = fyi = tqi = 0.0;
         i = ci[q];
-        xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], wi = w[i], ri = r[i];
       }
-      const std::uint32_t k = ck[q], j = other[k];
-      const double dx = x[j] - xi, dy = y[j] - yi, rj = r[j];
-      const double inv_d = cd[q], delta = cdelta[q];
-      const double nx = dx * inv_d, ny = dy * inv_d;
-      // Contact point mid-way through the overlap: lever arms r - delta/2.
-      const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
-      const double dvx = vx[j] - vxi, dvy = vy[j] - vyi;
-      ContactKinematics kin;
-      kin.delta = delta;
-      kin.r_star = cr[q];
-      kin.m_star = m_star[k];
-      kin.vn = dvx * nx + dvy * ny;
-      kin.vt = -dvx * ny + dvy * nx - (wi * ai + w[j] * aj);
-      const double s_old = ft[k];
-      const ContactForce f = hertz_mindlin_at<Frictional>(c, kin, ca[q], cdamp[q], dt, ft[k]);
-      [[maybe_unused]] double inv_2kt = 0.0;  // 1 / (2 kt), for the energy accounts
-      if constexpr (Energy) {
-        inv_2kt = half_inv_kt_coef / ca[q];
-        d_normal += normal_dissipation((2.0 / 3.0) * f.kn * delta, f.fn, kin.vn, dt);
-        d_tangential += tangential_dissipation_inv(f.ft, kin.vt, s_old, ft[k], inv_2kt, dt);
-      }
-      // Force on i: -fn n + ft t, with t = (-ny, nx); j gets the opposite. Both torques are
-      // a * ft (lever arm a n on i and -a n on j, force +-ft t).
-      const double fxk = -f.fn * nx - f.ft * ny, fyk = -f.fn * ny + f.ft * nx;
+      const std::uint32_t j = cj[q], k = ck[q];
+      const double fxk = o.fx[q], fyk = o.fy[q];
       fxi += fxk;
       fyi += fyk;
       fx[j] -= fxk;
       fy[j] -= fyk;
-      tqi += ai * f.ft;
-      tq[j] += aj * f.ft;
+      tqi += o.torque_i[q];
+      tq[j] += o.torque_j[q];
+      ft[k] = cft[q];
+      if constexpr (Energy) {
+        d_normal += o.d_normal[q];
+        d_tangential += o.d_tangential[q];
+      }
       if constexpr (Rolling) {
-        const double m_old = mr[k];
-        const double mroll = rolling_moment_with(
-            c, kin.r_star, f.kt, f.fn, pair_roll_damp_[k] * cdamp[q], wi - w[j], dt, mr[k]);
-        if constexpr (Energy)
-          d_rolling += rolling_dissipation_inv(mroll, wi - w[j], m_old, mr[k],
-                                               inv_2kt * pair_inv_r_star2_[k], dt);
+        const double mroll = o.m_roll[q];
         tqi += mroll;
         tq[j] -= mroll;
+        mr[k] = cmr[q];
+        if constexpr (Energy) d_rolling += o.d_rolling[q];
       }
-      k_max = std::max(k_max, std::max(f.kn, f.kt));
-      overlap_max = std::max(overlap_max, delta * inv_r_min[k]);
-      fn_sum += f.fn;
+      k_max = std::max(k_max, o.k_max[q]);
+      overlap_max = std::max(overlap_max, cdelta[q] * inv_r_min[k]);
+      fn_sum += o.fn[q];
     }
     fx[i] += fxi;
     fy[i] += fyi;

@@ -1,0 +1,112 @@
+// The contact law over the touching pairs of one block of rows of the pair list (pass 3a of
+// World::pair_forces): per contact, from the gathered positions and velocities and the block's
+// contact buffers, the force, torques, rolling moment, updated spring histories and energy
+// terms, each into a contiguous array. Nothing is accumulated here: the caller adds the results
+// to the bodies in row order afterwards (pass 3b), so the iterations are independent and the loop
+// is vectorised; the sums, and so the results, are bit for bit those of one scalar loop.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+
+#include "contact_law.hpp"
+
+namespace shearbox::pair_block {
+
+// Body arrays, indexed by particle.
+struct Bodies {
+  const double* x;
+  const double* y;
+  const double* vx;
+  const double* vy;
+  const double* omega;
+  const double* radius;
+};
+
+// The block's contact buffers, indexed by contact (0..n).
+struct Contacts {
+  // In: row (first disk) and other disk; from pass 2: 1/d, overlap, a = sqrt(R* delta),
+  // damping scale sqrt(m* a); R*, the rolling dashpot coefficient over the damping scale and
+  // 1/R*^2 (the last two only with rolling resistance).
+  const std::uint32_t* row;
+  const std::uint32_t* other;
+  const double* inv_d;
+  const double* delta;
+  const double* a;
+  const double* damp;
+  const double* r_star;
+  const double* roll_damp;
+  const double* inv_r_star2;
+  // In and out: the tangential and rolling springs.
+  double* ft_spring;
+  double* mr_spring;
+  // Out: force on the row's disk (the other gets the opposite), the torques a_i ft and a_j ft,
+  // the rolling moment on the row's disk, fn, max(kn, kt), and the step's dissipation.
+  double* fx;
+  double* fy;
+  double* torque_i;
+  double* torque_j;
+  double* m_roll;
+  double* fn;
+  double* k_max;
+  double* d_normal;
+  double* d_tangential;
+  double* d_rolling;
+};
+
+template <bool Rolling, bool Energy, bool Frictional>
+[[gnu::always_inline]] inline void contact_law(const ContactCoefficients& c, double dt,
+                                               std::uint32_t n, const Bodies& b,
+                                               const Contacts& o) {
+  const double half_inv_kt_coef = 0.5 / c.kt_coef;  // 1 / (2 kt) = this / sqrt(R* delta)
+  // The buffers and the body arrays never overlap, and each iteration writes only its own
+  // contact's entries.
+#pragma GCC ivdep
+  for (std::uint32_t q = 0; q < n; ++q) {
+    const std::uint32_t i = o.row[q], j = o.other[q];
+    const double dx = b.x[j] - b.x[i], dy = b.y[j] - b.y[i];
+    const double inv_d = o.inv_d[q], delta = o.delta[q];
+    const double nx = dx * inv_d, ny = dy * inv_d;
+    // Contact point mid-way through the overlap: lever arms r - delta/2.
+    const double ai = b.radius[i] - 0.5 * delta, aj = b.radius[j] - 0.5 * delta;
+    const double dvx = b.vx[j] - b.vx[i], dvy = b.vy[j] - b.vy[i];
+    const double wi = b.omega[i], wj = b.omega[j];
+    ContactKinematics kin;
+    kin.delta = delta;
+    kin.r_star = o.r_star[q];
+    kin.m_star = 0.0;  // not read: the damping scale comes in as o.damp
+    kin.vn = dvx * nx + dvy * ny;
+    kin.vt = -dvx * ny + dvy * nx - (wi * ai + wj * aj);
+    const double s_old = o.ft_spring[q];
+    double s = s_old;
+    const ContactForce f = hertz_mindlin_at<Frictional>(c, kin, o.a[q], o.damp[q], dt, s);
+    o.ft_spring[q] = s;
+    // Force on i: -fn n + ft t, with t = (-ny, nx); j gets the opposite. Both torques are
+    // a * ft (lever arm a n on i and -a n on j, force +-ft t).
+    o.fx[q] = -f.fn * nx - f.ft * ny;
+    o.fy[q] = -f.fn * ny + f.ft * nx;
+    o.torque_i[q] = ai * f.ft;
+    o.torque_j[q] = aj * f.ft;
+    o.fn[q] = f.fn;
+    o.k_max[q] = std::max(f.kn, f.kt);
+    [[maybe_unused]] double inv_2kt = 0.0;  // 1 / (2 kt), for the energy accounts
+    if constexpr (Energy) {
+      inv_2kt = half_inv_kt_coef / o.a[q];
+      o.d_normal[q] = normal_dissipation((2.0 / 3.0) * f.kn * delta, f.fn, kin.vn, dt);
+      o.d_tangential[q] = tangential_dissipation_inv(f.ft, kin.vt, s_old, s, inv_2kt, dt);
+    }
+    if constexpr (Rolling) {
+      const double m_old = o.mr_spring[q];
+      double m = m_old;
+      const double mroll = rolling_moment_with(c, kin.r_star, f.kt, f.fn,
+                                               o.roll_damp[q] * o.damp[q], wi - wj, dt, m);
+      o.mr_spring[q] = m;
+      o.m_roll[q] = mroll;
+      if constexpr (Energy)
+        o.d_rolling[q] =
+            rolling_dissipation_inv(mroll, wi - wj, m_old, m, inv_2kt * o.inv_r_star2[q], dt);
+    }
+  }
+}
+
+}  // namespace shearbox::pair_block
