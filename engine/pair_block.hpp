@@ -3,7 +3,7 @@
 // contact buffers, the force, torques, rolling moment, updated spring histories and energy
 // terms, each into a contiguous array. Nothing is accumulated here: the caller adds the results
 // to the bodies in row order afterwards (pass 3b), so the iterations are independent and the loop
-// is vectorised; the sums, and so the results, are bit for bit those of one scalar loop.
+// is vectorised; the sums are taken in the order one scalar loop would take them.
 #pragma once
 
 #include <algorithm>
@@ -40,13 +40,13 @@ struct Contacts {
   // In and out: the tangential and rolling springs.
   double* ft_spring;
   double* mr_spring;
-  // Out: force on the row's disk (the other gets the opposite), the torques a_i ft and a_j ft,
-  // the rolling moment on the row's disk, fn, max(kn, kt), and the step's dissipation.
+  // Out: force on the row's disk (the other gets the opposite), the torques on the row's disk
+  // and the other (a_i ft + M_roll and a_j ft - M_roll), fn, max(kn, kt), and the step's
+  // dissipation.
   double* fx;
   double* fy;
   double* torque_i;
   double* torque_j;
-  double* m_roll;
   double* fn;
   double* k_max;
   double* d_normal;
@@ -85,8 +85,6 @@ template <bool Rolling, bool Energy, bool Frictional>
     // a * ft (lever arm a n on i and -a n on j, force +-ft t).
     o.fx[q] = -f.fn * nx - f.ft * ny;
     o.fy[q] = -f.fn * ny + f.ft * nx;
-    o.torque_i[q] = ai * f.ft;
-    o.torque_j[q] = aj * f.ft;
     o.fn[q] = f.fn;
     o.k_max[q] = std::max(f.kn, f.kt);
     [[maybe_unused]] double inv_2kt = 0.0;  // 1 / (2 kt), for the energy accounts
@@ -101,10 +99,16 @@ template <bool Rolling, bool Energy, bool Frictional>
       const double mroll = rolling_moment_with(c, kin.r_star, f.kt, f.fn,
                                                o.roll_damp[q] * o.damp[q], wi - wj, dt, m);
       o.mr_spring[q] = m;
-      o.m_roll[q] = mroll;
+      // The rolling moment goes into the torques here rather than as a second sum per disk
+      // in pass 3b: one dependent addition fewer per contact on each disk's running torque.
+      o.torque_i[q] = ai * f.ft + mroll;
+      o.torque_j[q] = aj * f.ft - mroll;
       if constexpr (Energy)
         o.d_rolling[q] =
             rolling_dissipation_inv(mroll, wi - wj, m_old, m, inv_2kt * o.inv_r_star2[q], dt);
+    } else {
+      o.torque_i[q] = ai * f.ft;
+      o.torque_j[q] = aj * f.ft;
     }
   }
 }

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "contact_law.hpp"
-#include "pair_block.hpp"
 #include "errors.hpp"
+#include "pair_block.hpp"
 #include "wall_contact.hpp"
 
 namespace shearbox {
@@ -16,7 +16,7 @@ namespace {
 // Rows per block of the pair pass: its per-block contact buffers stay in L1.
 constexpr std::uint32_t kPairBlockRows = 64;
 // Per-contact arrays of the pair pass's block buffers (World::pair_forces).
-constexpr std::size_t kTouchArrays = 19;
+constexpr std::size_t kTouchArrays = 18;
 
 // Where the compiler can make function clones chosen at load time by the CPU (GCC and Clang on
 // x86-64, glibc's ifunc), the root pass gets an AVX2 clone beside the baseline one (SSE2, two
@@ -56,8 +56,8 @@ SHEARBOX_CPU_CLONES void contact_roots(std::uint32_t n, double* __restrict d2,
 #if SHEARBOX_HAS_CPU_DISPATCH
 template <bool Rolling, bool Energy, bool Frictional>
 [[gnu::target("avx2")]] void pair_block_law_avx2(const ContactCoefficients& c, double dt,
-                                                std::uint32_t n, const pair_block::Bodies& b,
-                                                const pair_block::Contacts& o) {
+                                                 std::uint32_t n, const pair_block::Bodies& b,
+                                                 const pair_block::Contacts& o) {
   pair_block::contact_law<Rolling, Energy, Frictional>(c, dt, n, b, o);
 }
 #endif
@@ -477,8 +477,8 @@ void World::pair_forces(int t) {
   std::uint32_t* __restrict const ci = ck + block;
   std::uint32_t* __restrict const cj = ci + block;
   double* const buf = s.touch.data();
-  double* __restrict const cd = buf;  // squared distance, then 1 / distance
-  double* __restrict const ca = buf + block;  // radius sum, then a = sqrt(R* delta)
+  double* __restrict const cd = buf;                 // squared distance, then 1 / distance
+  double* __restrict const ca = buf + block;         // radius sum, then a = sqrt(R* delta)
   double* __restrict const cdamp = buf + 2 * block;  // m*, then sqrt(m* a)
   double* __restrict const cr = buf + 3 * block;
   double* __restrict const cdelta = buf + 4 * block;
@@ -502,8 +502,7 @@ void World::pair_forces(int t) {
                                buf + 14 * block,
                                buf + 15 * block,
                                buf + 16 * block,
-                               buf + 17 * block,
-                               buf + 18 * block};
+                               buf + 17 * block};
   double* __restrict const croll = buf + 6 * block;
   double* __restrict const cir2 = buf + 7 * block;
   double* __restrict const cmr = buf + 8 * block;
@@ -579,9 +578,6 @@ void World::pair_forces(int t) {
         d_tangential += o.d_tangential[q];
       }
       if constexpr (Rolling) {
-        const double mroll = o.m_roll[q];
-        tqi += mroll;
-        tq[j] -= mroll;
         mr[k] = cmr[q];
         if constexpr (Energy) d_rolling += o.d_rolling[q];
       }
