@@ -28,3 +28,6 @@ add_library(shearbox_engine STATIC ${SHEARBOX_ENGINE_SOURCES} ${fingerprint_head
 target_include_directories(shearbox_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(shearbox_engine PUBLIC Threads::Threads PRIVATE shearbox_flags)
+# The `omp simd` loops' reductions (the integration pass): the SIMD directives only, no OpenMP
+# runtime is linked.
+target_compile_options(shearbox_engine PRIVATE -fopenmp-simd)

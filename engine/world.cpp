@@ -75,6 +75,99 @@ void pair_block_law(const ContactCoefficients& c, double dt, std::uint32_t n,
 #endif
   pair_block_law_base<Rolling, Energy, Frictional>(c, dt, n, b, o);
 }
+// The integration pass over rows [begin, end) (World::integrate_rows).
+namespace integrate {
+struct Arrays {
+  double *x, *y, *theta, *vx, *vy, *omega;
+  const double *fx, *fy, *torque, *applied_fx, *applied_fy, *applied_torque;
+  const double *mass, *inv_mass, *inv_inertia, *radius, *x_built, *y_built;
+};
+struct Sums {
+  double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
+};
+
+template <bool Applied, bool Damped>
+[[gnu::always_inline]] inline Sums rows(const Arrays& a, std::uint32_t begin, std::uint32_t end,
+                                        double dt, double alpha, Vec2 g) {
+  // The pointers as locals: read through `a` inside the loop they would be reloaded after every
+  // store, and the loop would not vectorise.
+  double* __restrict const x = a.x;
+  double* __restrict const y = a.y;
+  double* __restrict const theta = a.theta;
+  double* __restrict const vx = a.vx;
+  double* __restrict const vy = a.vy;
+  double* __restrict const omega = a.omega;
+  const double* __restrict const fx = a.fx;
+  const double* __restrict const fy = a.fy;
+  const double* __restrict const torque = a.torque;
+  const double* __restrict const applied_fx = a.applied_fx;
+  const double* __restrict const applied_fy = a.applied_fy;
+  const double* __restrict const applied_torque = a.applied_torque;
+  const double* __restrict const mass = a.mass;
+  const double* __restrict const inv_mass = a.inv_mass;
+  const double* __restrict const inv_inertia = a.inv_inertia;
+  const double* __restrict const radius = a.radius;
+  const double* __restrict const x_built = a.x_built;
+  const double* __restrict const y_built = a.y_built;
+  double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
+  // Each row is independent; only the three sums combine them. As a SIMD reduction the kinetic
+  // energy's sum is taken in another order (a diagnostic: the motion is the same bit for bit).
+#pragma omp simd reduction(+ : kinetic) reduction(max : speed2_max, drift2_max)
+  for (std::uint32_t i = begin; i < end; ++i) {
+    double fxi = fx[i], fyi = fy[i], tqi = torque[i];
+    if constexpr (Applied) {
+      fxi += applied_fx[i];
+      fyi += applied_fy[i];
+      tqi += applied_torque[i];
+    }
+    const double mi = mass[i];
+    fxi += mi * g.x;
+    fyi += mi * g.y;
+    const double vx0 = vx[i], vy0 = vy[i], w0 = omega[i];
+    if constexpr (Damped) {  // PFC local damping: F -= alpha |F| sign(v), per component
+      fxi -= alpha * std::abs(fxi) * (vx0 > 0.0 ? 1.0 : (vx0 < 0.0 ? -1.0 : 0.0));
+      fyi -= alpha * std::abs(fyi) * (vy0 > 0.0 ? 1.0 : (vy0 < 0.0 ? -1.0 : 0.0));
+      tqi -= alpha * std::abs(tqi) * (w0 > 0.0 ? 1.0 : (w0 < 0.0 ? -1.0 : 0.0));
+    }
+    // Semi-implicit Euler (physics.md §2.3): velocities first, then positions with them.
+    const double vxi = vx0 + fxi * inv_mass[i] * dt;
+    const double vyi = vy0 + fyi * inv_mass[i] * dt;
+    const double wi = w0 + tqi * inv_inertia[i] * dt;
+    vx[i] = vxi;
+    vy[i] = vyi;
+    omega[i] = wi;
+    const double xi = x[i] + vxi * dt, yi = y[i] + vyi * dt;
+    x[i] = xi;
+    y[i] = yi;
+    theta[i] += wi * dt;
+    const double v2 = vxi * vxi + vyi * vyi, ri = radius[i], s2 = wi * wi * ri * ri;
+    kinetic += 0.5 * mi * (v2 + 0.5 * s2);  // I = m r^2 / 2
+    // Surface speed of the spin counts too: a rotational blow-up shows there first.
+    speed2_max = std::max(speed2_max, std::max(v2, s2));
+    const double ex = xi - x_built[i], ey = yi - y_built[i];
+    drift2_max = std::max(drift2_max, ex * ex + ey * ey);
+  }
+  return {kinetic, speed2_max, drift2_max};
+}
+}  // namespace integrate
+
+#if SHEARBOX_HAS_CPU_DISPATCH
+template <bool Applied, bool Damped>
+[[gnu::target("avx2")]] integrate::Sums integrate_rows_avx2(const integrate::Arrays& a,
+                                                            std::uint32_t begin, std::uint32_t end,
+                                                            double dt, double alpha, Vec2 g) {
+  return integrate::rows<Applied, Damped>(a, begin, end, dt, alpha, g);
+}
+#endif
+template <bool Applied, bool Damped>
+integrate::Sums integrate_rows_dispatch(const integrate::Arrays& a, std::uint32_t begin,
+                                        std::uint32_t end, double dt, double alpha, Vec2 g) {
+#if SHEARBOX_HAS_CPU_DISPATCH
+  static const bool avx2 = __builtin_cpu_supports("avx2");  // a property of the machine
+  if (avx2) return integrate_rows_avx2<Applied, Damped>(a, begin, end, dt, alpha, g);
+#endif
+  return integrate::rows<Applied, Damped>(a, begin, end, dt, alpha, g);
+}
 }  // namespace
 
 // Per-thread output of the force pass and the integration pass. Threads never share a line.
@@ -469,6 +562,8 @@ void World::pair_forces(int t) {
   const double* const r_star = pair_r_star_.data();
   const double* const m_star = pair_m_star_.data();
   const double* const inv_r_min = pair_inv_r_min_.data();
+  const double* const roll_damp = pair_roll_damp_.data();
+  const double* const inv_r_star2 = pair_inv_r_star2_.data();
   double* const ft = pairs_.ft.data();
   double* const mr = pairs_.mr.data();
   // Contacts of the current block of rows (ThreadScratch::touch_*).
@@ -519,7 +614,7 @@ void World::pair_forces(int t) {
   const std::uint32_t row_end = row_begin_[static_cast<std::size_t>(t) + 1];
   for (std::uint32_t row0 = row_begin_[static_cast<std::size_t>(t)]; row0 < row_end;) {
     const std::uint32_t row1 = std::min(row_end, row0 + kPairBlockRows);
-    // Pass 1: which entries touch; their constants and spring histories go to the buffers.
+    // Pass 1: which entries touch.
     std::uint32_t n = 0;
     for (std::uint32_t i = row0; i < row1; ++i) {
       const double xi = x[i], yi = y[i], ri = r[i];
@@ -537,15 +632,20 @@ void World::pair_forces(int t) {
         cj[n] = j;
         cd[n] = d2;
         ca[n] = rs;
-        cr[n] = r_star[k];
-        cdamp[n] = m_star[k];
-        cft[n] = ft[k];
-        if constexpr (Rolling) {
-          croll[n] = pair_roll_damp_[k];
-          cmr[n] = mr[k];
-          if constexpr (Energy) cir2[n] = pair_inv_r_star2_[k];
-        }
         ++n;
+      }
+    }
+    // The touching entries' constants and springs, in a loop of their own: inside pass 1 the
+    // extra arrays would not fit in the registers.
+    for (std::uint32_t q = 0; q < n; ++q) {
+      const std::uint32_t k = ck[q];
+      cr[q] = r_star[k];
+      cdamp[q] = m_star[k];
+      cft[q] = ft[k];
+      if constexpr (Rolling) {
+        croll[q] = roll_damp[k];
+        cmr[q] = mr[k];
+        if constexpr (Energy) cir2[q] = inv_r_star2[k];
       }
     }
     // Pass 2: 1 / distance, overlap, contact half-width a, damping scale.
@@ -724,64 +824,18 @@ template <bool Applied, bool Damped>
 void World::integrate_rows(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
-  const double dt = dt_;
-  const double alpha = config_.local_damping;
-  const Vec2 g = config_.gravity;
-  // Raw pointers: the pass streams ~15 arrays, and the compiler keeps them in registers only
-  // when it can see that the stores do not move the vectors.
-  double* __restrict const x = p.x.data();
-  double* __restrict const y = p.y.data();
-  double* __restrict const th = p.theta.data();
-  double* __restrict const vx = p.vx.data();
-  double* __restrict const vy = p.vy.data();
-  double* __restrict const w = p.omega.data();
-  const double* __restrict const fx = p.fx.data();
-  const double* __restrict const fy = p.fy.data();
-  const double* __restrict const tq = p.torque.data();
-  const double* __restrict const m = p.mass.data();
-  const double* __restrict const inv_m = p.inv_mass.data();
-  const double* __restrict const inv_i = p.inv_inertia.data();
-  const double* __restrict const r = p.radius.data();
-  const double* __restrict const xb = x_built_.data();
-  const double* __restrict const yb = y_built_.data();
-  double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
-  const std::uint32_t end = row_begin_[static_cast<std::size_t>(t) + 1];
-  for (std::uint32_t i = row_begin_[static_cast<std::size_t>(t)]; i < end; ++i) {
-    double fxi = fx[i], fyi = fy[i], tqi = tq[i];
-    if constexpr (Applied) {
-      fxi += p.applied_fx[i];
-      fyi += p.applied_fy[i];
-      tqi += p.applied_torque[i];
-    }
-    const double mi = m[i];
-    fxi += mi * g.x;
-    fyi += mi * g.y;
-    if constexpr (Damped) {  // PFC local damping: F -= alpha |F| sign(v), per component
-      fxi -= alpha * std::abs(fxi) * (vx[i] > 0.0 ? 1.0 : (vx[i] < 0.0 ? -1.0 : 0.0));
-      fyi -= alpha * std::abs(fyi) * (vy[i] > 0.0 ? 1.0 : (vy[i] < 0.0 ? -1.0 : 0.0));
-      tqi -= alpha * std::abs(tqi) * (w[i] > 0.0 ? 1.0 : (w[i] < 0.0 ? -1.0 : 0.0));
-    }
-    // Semi-implicit Euler (physics.md §2.3): velocities first, then positions with them.
-    const double vxi = vx[i] + fxi * inv_m[i] * dt;
-    const double vyi = vy[i] + fyi * inv_m[i] * dt;
-    const double wi = w[i] + tqi * inv_i[i] * dt;
-    vx[i] = vxi;
-    vy[i] = vyi;
-    w[i] = wi;
-    const double xi = x[i] + vxi * dt, yi = y[i] + vyi * dt;
-    x[i] = xi;
-    y[i] = yi;
-    th[i] += wi * dt;
-    const double v2 = vxi * vxi + vyi * vyi, ri = r[i], s2 = wi * wi * ri * ri;
-    kinetic += 0.5 * mi * (v2 + 0.5 * s2);  // I = m r^2 / 2
-    // Surface speed of the spin counts too: a rotational blow-up shows there first.
-    speed2_max = std::max(speed2_max, std::max(v2, s2));
-    const double ex = xi - xb[i], ey = yi - yb[i];
-    drift2_max = std::max(drift2_max, ex * ex + ey * ey);
-  }
-  s.kinetic = kinetic;
-  s.speed2_max = speed2_max;
-  s.drift2_max = drift2_max;
+  const integrate::Arrays a{p.x.data(),          p.y.data(),          p.theta.data(),
+                            p.vx.data(),         p.vy.data(),         p.omega.data(),
+                            p.fx.data(),         p.fy.data(),         p.torque.data(),
+                            p.applied_fx.data(), p.applied_fy.data(), p.applied_torque.data(),
+                            p.mass.data(),       p.inv_mass.data(),   p.inv_inertia.data(),
+                            p.radius.data(),     x_built_.data(),     y_built_.data()};
+  const integrate::Sums sums = integrate_rows_dispatch<Applied, Damped>(
+      a, row_begin_[static_cast<std::size_t>(t)], row_begin_[static_cast<std::size_t>(t) + 1], dt_,
+      config_.local_damping, config_.gravity);
+  s.kinetic = sums.kinetic;
+  s.speed2_max = sums.speed2_max;
+  s.drift2_max = sums.drift2_max;
 }
 
 double World::kinetic_energy() const {
