@@ -18,9 +18,11 @@ constexpr std::uint32_t kPairBlockRows = 64;
 // Per-contact arrays of the pair pass's block buffers (World::pair_forces).
 constexpr std::size_t kTouchArrays = 18;
 
-// Where the compiler can make function clones chosen at load time by the CPU (GCC and Clang on
-// x86-64, glibc's ifunc), the root pass gets an AVX2 clone beside the baseline one (SSE2, two
-// lanes). No other code is built for AVX2, so the binary still runs on any x86-64.
+// Where the compiler can build a function for a CPU feature and choose at run time (GCC and
+// Clang on x86-64 Linux: target_clones through glibc's ifunc, or __builtin_cpu_supports), the
+// three SIMD loops below (roots, law, integration) get an AVX2 build beside the baseline one
+// (SSE2, two lanes). Nothing else is built for AVX2, so the binary runs on any x86-64. The
+// sanitizer builds use the baseline only.
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__) && \
     !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 #define SHEARBOX_HAS_CPU_DISPATCH 1
