@@ -30,4 +30,4 @@ target_include_directories(shearbox_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..
 target_link_libraries(shearbox_engine PUBLIC Threads::Threads PRIVATE shearbox_flags)
 # The `omp simd` loops' reductions (the integration pass): the SIMD directives only, no OpenMP
 # runtime is linked.
-target_compile_options(shearbox_engine PRIVATE -fopenmp-simd)
+target_compile_options(shearbox_engine PRIVATE -fopenmp-simd -fno-trapping-math)

@@ -55,9 +55,12 @@ struct Contacts {
 };
 
 template <bool Rolling, bool Energy, bool Frictional>
-[[gnu::always_inline]] inline void contact_law(const ContactCoefficients& c, double dt,
+[[gnu::always_inline]] inline void contact_law(const ContactCoefficients& coefficients, double dt,
                                                std::uint32_t n, const Bodies& b,
                                                const Contacts& o) {
+  // A copy: through the reference its fields would be reloaded after every store of a double
+  // (they might alias), and the loop would not be if-converted, so not vectorised.
+  const ContactCoefficients c = coefficients;
   const double half_inv_kt_coef = 0.5 / c.kt_coef;  // 1 / (2 kt) = this / sqrt(R* delta)
   // The buffers and the body arrays never overlap, and each iteration writes only its own
   // contact's entries.
