@@ -1,6 +1,7 @@
 #include "world.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -573,36 +574,43 @@ void World::pair_forces(int t) {
   std::uint32_t* __restrict const ck = s.touch_index.data();
   std::uint32_t* __restrict const ci = ck + block;
   std::uint32_t* __restrict const cj = ci + block;
-  double* const buf = s.touch.data();
-  double* __restrict const cd = buf;                 // squared distance, then 1 / distance
-  double* __restrict const ca = buf + block;         // radius sum, then a = sqrt(R* delta)
-  double* __restrict const cdamp = buf + 2 * block;  // m*, then sqrt(m* a)
-  double* __restrict const cr = buf + 3 * block;
-  double* __restrict const cdelta = buf + 4 * block;
-  double* __restrict const cft = buf + 5 * block;
-  const pair_block::Contacts o{ci,
-                               cj,
-                               cd,
-                               cdelta,
-                               ca,
-                               cdamp,
-                               cr,
-                               buf + 6 * block,
-                               buf + 7 * block,
-                               cft,
-                               buf + 8 * block,
-                               buf + 9 * block,
-                               buf + 10 * block,
-                               buf + 11 * block,
-                               buf + 12 * block,
-                               buf + 13 * block,
-                               buf + 14 * block,
-                               buf + 15 * block,
-                               buf + 16 * block,
-                               buf + 17 * block};
-  double* __restrict const croll = buf + 6 * block;
-  double* __restrict const cir2 = buf + 7 * block;
-  double* __restrict const cmr = buf + 8 * block;
+  // Each per-contact array is the next slot of `touch` (kTouchArrays of them).
+  double* next_slot = s.touch.data();
+  auto slot = [&] {
+    double* const a = next_slot;
+    next_slot += block;
+    return a;
+  };
+  double* __restrict const cd = slot();     // squared distance, then 1 / distance
+  double* __restrict const ca = slot();     // radius sum, then a = sqrt(R* delta)
+  double* __restrict const cdamp = slot();  // m*, then sqrt(m* a)
+  double* __restrict const cr = slot();
+  double* __restrict const cdelta = slot();
+  double* __restrict const cft = slot();
+  double* __restrict const croll = slot();
+  double* __restrict const cir2 = slot();
+  double* __restrict const cmr = slot();
+  const pair_block::Contacts o{.row = ci,
+                               .other = cj,
+                               .inv_d = cd,
+                               .delta = cdelta,
+                               .a = ca,
+                               .damp = cdamp,
+                               .r_star = cr,
+                               .roll_damp = croll,
+                               .inv_r_star2 = cir2,
+                               .ft_spring = cft,
+                               .mr_spring = cmr,
+                               .fx = slot(),
+                               .fy = slot(),
+                               .torque_i = slot(),
+                               .torque_j = slot(),
+                               .fn = slot(),
+                               .k_max = slot(),
+                               .d_normal = slot(),
+                               .d_tangential = slot(),
+                               .d_rolling = slot()};
+  assert(next_slot == s.touch.data() + kTouchArrays * block);  // every slot named, none more
   const ContactCoefficients c = pair_coef_;
   const double dt = dt_;
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
