@@ -1,7 +1,11 @@
 // Engine throughput: a dense, loaded, sheared packing of N disks; prints particle-steps per second
 // over the shear stage. Usage:
 //   engine_throughput [--particles N] [--threads T] [--steps S] [--rolling MU_R] [--seed K]
-//                     [--skin S_OVER_MEAN_R] [--friction MU]
+//                     [--skin S_OVER_MEAN_R] [--friction MU] [--state FILE]
+//                     [--simd baseline|avx2|avx512|best]
+// --simd caps the instruction set of the vectorised passes (default best: the machine's).
+// --state FILE keeps the grown packing there: a later run with the same size and seed starts
+// from it instead of growing again (for A/B pairs of builds: growth is most of a run's time).
 // --skin sets the Verlet skin as a multiple of the mean radius (default 0.2, the engine's);
 // --friction the shearing friction (default 0.5; 0 takes the engine's frictionless path).
 // The scene mirrors ../shared/bench/lammps (diameters uniform 0.35–1.05 mm, Hertz–Mindlin with
@@ -11,8 +15,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <optional>
 #include <string>
 
+#include "engine/checkpoint.hpp"
 #include "engine/packing.hpp"
 #include "engine/world.hpp"
 
@@ -28,6 +35,8 @@ struct Options {
   std::uint64_t seed = 1;
   double skin = 0.0;  // x mean radius; 0 = the engine's default
   double friction = 0.5;
+  std::string state;  // file of the grown packing; empty: always grow
+  SimdLevel simd = SimdLevel::best;
 };
 
 Options parse(int argc, char** argv) {
@@ -49,6 +58,10 @@ Options parse(int argc, char** argv) {
       o.skin = std::atof(v);
     else if (a == "--friction")
       o.friction = std::atof(v);
+    else if (a == "--state")
+      o.state = v;
+    else if (a == "--simd" && parse_simd_level(v))
+      o.simd = *parse_simd_level(v);
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       std::exit(2);
@@ -63,6 +76,13 @@ void add_sawtooth(Polyline& line, double x0, double x1, double y, double tooth, 
   const int n = 2 * static_cast<int>(std::ceil((x1 - x0) / tooth));  // even: ends at height y
   for (int k = 1; k <= n; ++k)  // k = 0 is the point the line already ends at
     line.points.push_back({x0 + (x1 - x0) * k / n, y + ((k % 2) ? dir * 0.5 * tooth : 0.0)});
+}
+
+// What determines the grown packing. Not the engine build: A/B pairs of builds start from the
+// same packing (threads do not either: growth is compared by figures only).
+std::string state_key(const Options& o) {
+  return "engine_throughput n=" + std::to_string(o.particles) + " seed=" + std::to_string(o.seed) +
+         " skin=" + std::to_string(o.skin);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -84,6 +104,7 @@ int main(int argc, char** argv) {
   c.domain_lo = {-0.3 * width, -0.3 * height};
   c.domain_hi = {1.3 * width, 1.3 * height};
   c.threads = o.threads;
+  c.simd = o.simd;
   // Mean radius of the uniform size distribution: (r_min + r_max) / 2.
   if (o.skin > 0.0) c.skin = o.skin * 0.5 * (r_min + r_max);
   Material prep;
@@ -110,16 +131,39 @@ int main(int argc, char** argv) {
   w.walls().add(lower);
 
   const auto t_prep = std::chrono::steady_clock::now();
-  place_disks(w, {{0.0, 0.0}, {width, height}, o.particles, r_min, r_max, o.seed});
-  GrowthSpec g;
-  g.target_stress = stress;
-  // Let a stress wave cross the box between growth events, or the walls lag the interior and
-  // the growth overshoots into huge overlaps: ~20 steps per 10 mm of box height.
-  g.steps_per_event = static_cast<std::int64_t>(20.0 * std::max(1.0, height / 0.01));
-  const std::int64_t grow_steps = grow_to_stress(w, g, [&](const World& world) {
-    const auto& b = world.walls().bodies();
-    return 0.5 * (std::abs(b[0].force.y) + std::abs(b[1].force.y)) / (width * c.thickness);
-  });
+  std::int64_t grow_steps = 0;
+  std::optional<SpecimenCheckpoint> saved;
+  if (!o.state.empty()) {
+    std::ifstream in(o.state, std::ios::binary | std::ios::ate);
+    std::string bytes;
+    if (in) {
+      bytes.resize(static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())));
+      in.seekg(0);
+      in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    }
+    if (in) saved = decode_checkpoint(bytes);
+    if (saved && saved->key != state_key(o)) saved.reset();  // another size or seed
+  }
+  if (saved) {
+    w.restore_state(saved->world);
+  } else {
+    place_disks(w, {{0.0, 0.0}, {width, height}, o.particles, r_min, r_max, o.seed});
+    GrowthSpec g;
+    g.target_stress = stress;
+    // Let a stress wave cross the box between growth events, or the walls lag the interior and
+    // the growth overshoots into huge overlaps: ~20 steps per 10 mm of box height.
+    g.steps_per_event = static_cast<std::int64_t>(20.0 * std::max(1.0, height / 0.01));
+    grow_steps = grow_to_stress(w, g, [&](const World& world) {
+      const auto& b = world.walls().bodies();
+      return 0.5 * (std::abs(b[0].force.y) + std::abs(b[1].force.y)) / (width * c.thickness);
+    });
+    if (!o.state.empty()) {
+      SpecimenCheckpoint cp;
+      cp.key = state_key(o);
+      cp.world = w.save_state();
+      std::ofstream(o.state, std::ios::binary) << encode_checkpoint(cp);
+    }
+  }
   const double prep_s = seconds_since(t_prep);
   std::fprintf(stderr,
                "grown in %lld steps (%.1f s): max overlap ratio %.3f, kinetic energy %.3g J\n",
@@ -153,7 +197,8 @@ int main(int argc, char** argv) {
       static_cast<double>(w.contact_count()) / static_cast<double>(o.particles),
       static_cast<double>(w.pair_list().entries()) / static_cast<double>(o.particles),
       static_cast<long long>(w.neighbor_builds() - builds0), w.last_step().max_overlap_ratio);
-  std::printf("skin %.3g mm, friction %.3g\n", w.skin() * 1e3, o.friction);
+  std::printf("skin %.3g mm, friction %.3g, simd %s\n", w.skin() * 1e3, o.friction,
+              std::string(simd_level_name(w.simd_level())).c_str());
   std::printf("particle_steps_per_s=%.4g\n", rate);
   return 0;
 }

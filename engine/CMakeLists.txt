@@ -9,6 +9,7 @@ set(SHEARBOX_ENGINE_SOURCES
   packing.cpp
   particles.cpp
   thread_team.cpp
+  simd_level.cpp
   walls.cpp
   world.cpp)
 file(GLOB SHEARBOX_ENGINE_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
@@ -29,5 +30,7 @@ target_include_directories(shearbox_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(shearbox_engine PUBLIC Threads::Threads PRIVATE shearbox_flags)
 # The `omp simd` loops' reductions (the integration pass): the SIMD directives only, no OpenMP
-# runtime is linked.
-target_compile_options(shearbox_engine PRIVATE -fopenmp-simd -fno-trapping-math)
+# runtime is linked. No contraction into fused multiply-adds: the AVX-512 builds of the SIMD loops
+# have FMA instructions, and contracting there would round differently from the other builds
+# (docs/NUMERICS.md §9: every build gives the same results).
+target_compile_options(shearbox_engine PRIVATE -fopenmp-simd -fno-trapping-math -ffp-contract=off)

@@ -9,6 +9,7 @@
 #include "contact_law.hpp"
 #include "errors.hpp"
 #include "pair_block.hpp"
+#include "simd_dispatch.hpp"
 #include "wall_contact.hpp"
 
 namespace shearbox {
@@ -19,30 +20,16 @@ constexpr std::uint32_t kPairBlockRows = 64;
 // Per-contact arrays of the pair pass's block buffers (World::pair_forces).
 constexpr std::size_t kTouchArrays = 18;
 
-// Where the compiler can build a function for a CPU feature and choose at run time (GCC and
-// Clang on x86-64 Linux: target_clones through glibc's ifunc, or __builtin_cpu_supports), the
-// three SIMD loops below (roots, law, integration) get an AVX2 build beside the baseline one
-// (SSE2, two lanes). Nothing else is built for AVX2, so the binary runs on any x86-64. The
-// sanitizer builds use the baseline only.
-#if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__) && \
-    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-#define SHEARBOX_HAS_CPU_DISPATCH 1
-#define SHEARBOX_CPU_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define SHEARBOX_HAS_CPU_DISPATCH 0
-#define SHEARBOX_CPU_CLONES
-#endif
-
 // Pass 2 of the pair pass over the touching entries of a block. In: d2 the squared distance,
 // a the radius sum, damp m*, r_star R*. Out: d2 becomes 1 / distance, delta the overlap, a the
 // contact half-width sqrt(R* delta), damp the damping scale sqrt(m* a). Three dependent roots
 // and a division per contact; over contiguous arrays with independent iterations the loop is
 // vectorised, so their latencies overlap. Roots and quotients are correctly rounded in every
-// lane width, so results do not depend on which clone runs (and no multiply-add can form: no
-// product is added to anything).
-SHEARBOX_CPU_CLONES void contact_roots(std::uint32_t n, double* __restrict d2,
-                                       double* __restrict delta, double* __restrict a,
-                                       double* __restrict damp, const double* __restrict r_star) {
+// lane width, so results do not depend on the SIMD level it runs at.
+[[gnu::always_inline]] inline void contact_roots(std::uint32_t n, double* __restrict d2,
+                                                 double* __restrict delta, double* __restrict a,
+                                                 double* __restrict damp,
+                                                 const double* __restrict r_star) {
   for (std::uint32_t q = 0; q < n; ++q) {
     const double dist = std::sqrt(d2[q]);
     const double overlap = a[q] - dist;
@@ -52,31 +39,6 @@ SHEARBOX_CPU_CLONES void contact_roots(std::uint32_t n, double* __restrict d2,
     a[q] = half_width;
     damp[q] = std::sqrt(damp[q] * half_width);
   }
-}
-// Pass 3a of the pair pass (engine/pair_block.hpp), built twice: for baseline x86-64 and for
-// AVX2 (whose gathers let the compiler vectorise it), the second chosen when the CPU has it. No
-// FMA is enabled in either, so both round every operation alike: the same results.
-#if SHEARBOX_HAS_CPU_DISPATCH
-template <bool Rolling, bool Energy, bool Frictional>
-[[gnu::target("avx2")]] void pair_block_law_avx2(const ContactCoefficients& c, double dt,
-                                                 std::uint32_t n, const pair_block::Bodies& b,
-                                                 const pair_block::Contacts& o) {
-  pair_block::contact_law<Rolling, Energy, Frictional>(c, dt, n, b, o);
-}
-#endif
-template <bool Rolling, bool Energy, bool Frictional>
-void pair_block_law_base(const ContactCoefficients& c, double dt, std::uint32_t n,
-                         const pair_block::Bodies& b, const pair_block::Contacts& o) {
-  pair_block::contact_law<Rolling, Energy, Frictional>(c, dt, n, b, o);
-}
-template <bool Rolling, bool Energy, bool Frictional>
-void pair_block_law(const ContactCoefficients& c, double dt, std::uint32_t n,
-                    const pair_block::Bodies& b, const pair_block::Contacts& o) {
-#if SHEARBOX_HAS_CPU_DISPATCH
-  static const bool avx2 = __builtin_cpu_supports("avx2");  // a property of the machine
-  if (avx2) return pair_block_law_avx2<Rolling, Energy, Frictional>(c, dt, n, b, o);
-#endif
-  pair_block_law_base<Rolling, Energy, Frictional>(c, dt, n, b, o);
 }
 // The integration pass over rows [begin, end) (World::integrate_rows).
 namespace integrate {
@@ -154,28 +116,11 @@ template <bool Applied, bool Damped>
 }
 }  // namespace integrate
 
-#if SHEARBOX_HAS_CPU_DISPATCH
-template <bool Applied, bool Damped>
-[[gnu::target("avx2")]] integrate::Sums integrate_rows_avx2(const integrate::Arrays& a,
-                                                            std::uint32_t begin, std::uint32_t end,
-                                                            double dt, double alpha, Vec2 g) {
-  return integrate::rows<Applied, Damped>(a, begin, end, dt, alpha, g);
-}
-#endif
-template <bool Applied, bool Damped>
-integrate::Sums integrate_rows_dispatch(const integrate::Arrays& a, std::uint32_t begin,
-                                        std::uint32_t end, double dt, double alpha, Vec2 g) {
-#if SHEARBOX_HAS_CPU_DISPATCH
-  static const bool avx2 = __builtin_cpu_supports("avx2");  // a property of the machine
-  if (avx2) return integrate_rows_avx2<Applied, Damped>(a, begin, end, dt, alpha, g);
-#endif
-  return integrate::rows<Applied, Damped>(a, begin, end, dt, alpha, g);
-}
 }  // namespace
 
 // Per-thread output of the force pass and the integration pass. Threads never share a line.
 struct alignas(64) World::ThreadScratch {
-  std::vector<double> fx, fy, torque;  // force buffer of threads t > 0
+  std::vector<double> fx, fy, torque;  // the thread's force buffer, with more than one thread
   struct BodyLoad {
     double fx = 0.0, fy = 0.0, moment = 0.0, stiffness = 0.0, damping = 0.0;
     std::int32_t contacts = 0;
@@ -205,6 +150,7 @@ World::World(const WorldConfig& config, const Material& material)
     throw InvalidSetup("time_step.safety must lie in (0, 2]");
   if (config.threads < 1 || config.threads > 64) throw InvalidSetup("threads must lie in [1, 64]");
   set_material(material);
+  simd_ = usable_simd_level(config.simd);
   team_ = std::make_unique<ThreadTeam>(config.threads);
   scratch_.resize(static_cast<std::size_t>(config.threads));
 }
@@ -338,11 +284,10 @@ void World::derive() {
     }
   for (std::size_t t = 0; t < scratch_.size(); ++t) {
     ThreadScratch& s = scratch_[t];
-    if (t > 0) {
-      s.fx.assign(n, 0.0);
-      s.fy.assign(n, 0.0);
-      s.torque.assign(n, 0.0);
-    }
+    const bool buffered = scratch_.size() > 1;  // World::forces
+    s.fx.assign(buffered ? n : 0, 0.0);
+    s.fy.assign(buffered ? n : 0, 0.0);
+    s.torque.assign(buffered ? n : 0, 0.0);
     s.body.assign(walls_.bodies().size(), {});
     s.touch_block = block_entries;
     s.touch_index.resize(3 * block_entries);
@@ -442,6 +387,7 @@ void World::step() {
         config_.time_step.fixed > 0.0 && k_max > 0.0 && dt_ > critical_step_for(k_max);
     if (overlap > limits.max_overlap_ratio || dt_too_large || !std::isfinite(k_max)) {
       if (t == 0) unstable = true;
+      gather_forces(t);  // the failed step's forces, and the buffers cleared
       return;
     }
     integrate(t);
@@ -516,7 +462,13 @@ void World::forces(int t) {
   s.k_max = s.overlap_max = s.fn_sum = 0.0;
   s.pair_contacts = s.wall_contacts = 0;
   for (auto& b : s.body) b = {};
-  if (t == 0) {
+  // One thread adds into the particles' own force arrays. Several add into buffers of their own
+  // (ThreadScratch::fx), zero at this point: gather_forces, after the force passes, sums them
+  // into the particles' arrays row by row and clears them. Then each row of the particles'
+  // arrays is written by the one thread that owns it, and no cache line of them moves between
+  // cores every step (clearing them all here, in one thread, took every other thread's rows
+  // away from it each step: docs/BENCHMARKS.md).
+  if (scratch_.size() == 1) {
     std::fill(particles_.fx.begin(), particles_.fx.end(), 0.0);
     std::fill(particles_.fy.begin(), particles_.fy.end(), 0.0);
     std::fill(particles_.torque.begin(), particles_.torque.end(), 0.0);
@@ -553,9 +505,9 @@ template <bool Rolling, bool Energy, bool Frictional>
 void World::pair_forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
-  double* const fx = t == 0 ? p.fx.data() : s.fx.data();
-  double* const fy = t == 0 ? p.fy.data() : s.fy.data();
-  double* const tq = t == 0 ? p.torque.data() : s.torque.data();
+  double* const fx = scratch_.size() == 1 ? p.fx.data() : s.fx.data();
+  double* const fy = scratch_.size() == 1 ? p.fy.data() : s.fy.data();
+  double* const tq = scratch_.size() == 1 ? p.torque.data() : s.torque.data();
   const double* const x = p.x.data();
   const double* const y = p.y.data();
   const double* const r = p.radius.data();
@@ -658,10 +610,12 @@ void World::pair_forces(int t) {
         if constexpr (Energy) cir2[q] = inv_r_star2[k];
       }
     }
-    // Pass 2: 1 / distance, overlap, contact half-width a, damping scale.
-    contact_roots(n, cd, cdelta, ca, cdamp, cr);
-    // Pass 3a: the law, contact by contact.
-    pair_block_law<Rolling, Energy, Frictional>(c, dt, n, bodies, o);
+    // Pass 2: 1 / distance, overlap, contact half-width a, damping scale. Pass 3a: the law,
+    // contact by contact (engine/pair_block.hpp). Both vectorised, at the world's SIMD level.
+    simd::at_simd_level(simd_, [&] {
+      contact_roots(n, cd, cdelta, ca, cdamp, cr);
+      pair_block::contact_law<Rolling, Energy, Frictional>(c, dt, n, bodies, o);
+    });
     // Pass 3b: the sums, in row order as one loop would give them (results do not depend on
     // the block size), and the springs back to the list.
     std::uint32_t i = row0;
@@ -716,9 +670,9 @@ template <bool Rolling, bool Energy, bool Frictional>
 void World::wall_forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
-  double* const fx = t == 0 ? p.fx.data() : s.fx.data();
-  double* const fy = t == 0 ? p.fy.data() : s.fy.data();
-  double* const tq = t == 0 ? p.torque.data() : s.torque.data();
+  double* const fx = scratch_.size() == 1 ? p.fx.data() : s.fx.data();
+  double* const fy = scratch_.size() == 1 ? p.fy.data() : s.fy.data();
+  double* const tq = scratch_.size() == 1 ? p.torque.data() : s.torque.data();
   const std::vector<WallFeature>& features = walls_.features();
   const std::vector<WallBody>& bodies = walls_.bodies();
   ContactList& list = wall_pairs_;
@@ -802,21 +756,41 @@ void World::wall_forces(int t) {
   }
 }
 
-void World::integrate(int t) {
-  // Sum the other threads' buffers in thread order (deterministic), clearing them for the next
-  // step; p.fx then holds the whole contact force of the step.
+void World::gather_forces(int t) {
+  // Sum the threads' buffers in thread order (deterministic: the order one thread would add in
+  // for thread 0's rows), clearing them for the next step; p.fx then holds the whole contact
+  // force of the step. A buffer line another thread never wrote stays zero and is only read, so
+  // it stays in both cores' caches.
+  if (scratch_.size() == 1) return;
   Particles& p = particles_;
   const std::uint32_t begin = row_begin_[static_cast<std::size_t>(t)],
                       end = row_begin_[static_cast<std::size_t>(t) + 1];
+  ThreadScratch& first = scratch_[0];
+  for (std::uint32_t i = begin; i < end; ++i) {
+    p.fx[i] = first.fx[i];
+    p.fy[i] = first.fy[i];
+    p.torque[i] = first.torque[i];
+  }
   for (std::size_t u = 1; u < scratch_.size(); ++u) {
     ThreadScratch& o = scratch_[u];
     for (std::uint32_t i = begin; i < end; ++i) {
       p.fx[i] += o.fx[i];
       p.fy[i] += o.fy[i];
       p.torque[i] += o.torque[i];
-      o.fx[i] = o.fy[i] = o.torque[i] = 0.0;
     }
   }
+  for (std::size_t u = 0; u < scratch_.size(); ++u) {
+    ThreadScratch& o = scratch_[u];
+    for (std::uint32_t i = begin; i < end; ++i) {
+      if (o.fx[i] != 0.0 || o.fy[i] != 0.0 || o.torque[i] != 0.0)
+        o.fx[i] = o.fy[i] = o.torque[i] = 0.0;
+    }
+  }
+}
+
+void World::integrate(int t) {
+  gather_forces(t);
+  Particles& p = particles_;
   const bool applied = p.has_applied_loads, damped = config_.local_damping > 0.0;
   if (applied) {
     if (damped)
@@ -840,9 +814,12 @@ void World::integrate_rows(int t) {
                             p.applied_fx.data(), p.applied_fy.data(), p.applied_torque.data(),
                             p.mass.data(),       p.inv_mass.data(),   p.inv_inertia.data(),
                             p.radius.data(),     x_built_.data(),     y_built_.data()};
-  const integrate::Sums sums = integrate_rows_dispatch<Applied, Damped>(
-      a, row_begin_[static_cast<std::size_t>(t)], row_begin_[static_cast<std::size_t>(t) + 1], dt_,
-      config_.local_damping, config_.gravity);
+  integrate::Sums sums;
+  simd::at_simd_level(simd_, [&] {
+    sums = integrate::rows<Applied, Damped>(a, row_begin_[static_cast<std::size_t>(t)],
+                                            row_begin_[static_cast<std::size_t>(t) + 1], dt_,
+                                            config_.local_damping, config_.gravity);
+  });
   s.kinetic = sums.kinetic;
   s.speed2_max = sums.speed2_max;
   s.drift2_max = sums.drift2_max;

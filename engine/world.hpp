@@ -18,6 +18,7 @@
 #include "material.hpp"
 #include "neighbor_list.hpp"
 #include "particles.hpp"
+#include "simd_level.hpp"
 #include "thread_team.hpp"
 #include "vec2.hpp"
 #include "walls.hpp"
@@ -62,6 +63,9 @@ struct WorldConfig {
   TimeStepConfig time_step;
   InstabilityLimits limits;
   int threads = 1;
+  // Instruction set of the vectorised passes (engine/simd_level.hpp): best = the widest the
+  // machine has. Lower levels give the same results, slower; for benchmarks and tests.
+  SimdLevel simd = SimdLevel::best;
 };
 
 // What the last step measured (the force pass and the integration pass).
@@ -136,6 +140,7 @@ class World {
   WallSet& walls() { return walls_; }
   const WallSet& walls() const { return walls_; }
   const WorldConfig& config() const { return config_; }
+  SimdLevel simd_level() const { return simd_; }  // what the vectorised passes run at
   const Material& material() const { return material_; }
 
   // Adds a disk of the world's thickness and material density; returns its index.
@@ -192,6 +197,7 @@ class World {
   void pair_forces(int t);
   template <bool Rolling, bool Energy, bool Frictional>
   void wall_forces(int t);
+  void gather_forces(int t);
   void integrate(int t);
   template <bool Applied, bool Damped>
   void integrate_rows(int t);
@@ -209,6 +215,7 @@ class World {
   // rolling dashpot coefficient over the damping scale and 1 / R*^2.
   std::vector<double> pair_r_star_, pair_m_star_, pair_inv_r_min_, pair_roll_damp_,
       pair_inv_r_star2_;
+  SimdLevel simd_ = SimdLevel::baseline;  // the level the passes run at (config, machine)
   std::unique_ptr<ThreadTeam> team_;
   std::vector<ThreadScratch> scratch_;
   std::vector<std::uint32_t> row_begin_;  // thread t owns particle rows [row_begin_[t], [t+1])

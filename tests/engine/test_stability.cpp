@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
+#include <vector>
 
 #include "engine/errors.hpp"
 #include "engine/world.hpp"
@@ -27,9 +29,11 @@ Material shear_material() {
   return m;
 }
 
-std::unique_ptr<World> loaded_box(std::uint64_t seed, int threads = 1, double stress = 100e3) {
+std::unique_ptr<World> loaded_box(std::uint64_t seed, int threads = 1, double stress = 100e3,
+                                  SimdLevel simd = SimdLevel::best) {
   WorldConfig c = box_world_config(kSide);
   c.threads = threads;
+  c.simd = simd;
   Material consolidation = shear_material();
   consolidation.friction = 0.1;
   consolidation.rolling_friction = 0.0;
@@ -162,6 +166,37 @@ TEST_CASE("determinism: two runs with one seed are bit-identical") {
   // A different seed gives a different packing (the comparison above could fail).
   auto c = loaded_box(10), d = loaded_box(9);
   CHECK(c->particles().x != d->particles().x);
+}
+
+TEST_CASE("every SIMD level gives the same results bit for bit") {
+  // The vectorised passes run at the machine's widest level by default; baseline x86-64, AVX2 and
+  // AVX-512 builds of them must round alike (no FMA contraction, correctly rounded roots), or a
+  // result would depend on the machine. Growth at friction 0.1 without rolling, then shear with
+  // rolling resistance and energy accounting: both kinds of law pass run at each level.
+  const SimdLevel machine = machine_simd_level();
+  MESSAGE("machine level: " << simd_level_name(machine));
+  std::vector<std::unique_ptr<World>> worlds;
+  for (const SimdLevel level : {SimdLevel::baseline, SimdLevel::avx2, SimdLevel::avx512}) {
+    auto w = loaded_box(11, 1, 100e3, level);
+    CHECK(w->simd_level() == std::min(level, machine));
+    w->set_energy_tracking(true);
+    w->walls().bodies()[2].velocity = {0.01, 0.0};
+    w->run(2000);
+    worlds.push_back(std::move(w));
+  }
+  const Particles& ref = worlds[0]->particles();
+  for (std::size_t k = 1; k < worlds.size(); ++k) {
+    CAPTURE(simd_level_name(worlds[k]->simd_level()));
+    const Particles& p = worlds[k]->particles();
+    REQUIRE(p.size() == ref.size());
+    CHECK(std::memcmp(p.x.data(), ref.x.data(), p.size() * sizeof(double)) == 0);
+    CHECK(std::memcmp(p.omega.data(), ref.omega.data(), p.size() * sizeof(double)) == 0);
+    CHECK(std::memcmp(p.fx.data(), ref.fx.data(), p.size() * sizeof(double)) == 0);
+    CHECK(worlds[k]->energy().tangential_dissipation == worlds[0]->energy().tangential_dissipation);
+    CHECK(worlds[k]->energy().rolling_dissipation == worlds[0]->energy().rolling_dissipation);
+  }
+  // The comparison could fail: the shear moved the disks and dissipated energy.
+  CHECK(worlds[0]->energy().rolling_dissipation > 0.0);
 }
 
 TEST_CASE("two threads give the same physics as one") {
