@@ -120,7 +120,10 @@ template <bool Applied, bool Damped>
 
 // Per-thread output of the force pass and the integration pass. Threads never share a line.
 struct alignas(64) World::ThreadScratch {
-  std::vector<double> fx, fy, torque;  // the thread's force buffer, with more than one thread
+  // Spill buffer: partners' shares in later threads' rows (World::forces), up to row
+  // spill_end; empty if the thread's entries have no such partner (one thread).
+  std::vector<double> fx, fy, torque;
+  std::uint32_t spill_end = 0;
   struct BodyLoad {
     double fx = 0.0, fy = 0.0, moment = 0.0, stiffness = 0.0, damping = 0.0;
     std::int32_t contacts = 0;
@@ -284,10 +287,15 @@ void World::derive() {
     }
   for (std::size_t t = 0; t < scratch_.size(); ++t) {
     ThreadScratch& s = scratch_[t];
-    const bool buffered = scratch_.size() > 1;  // World::forces
-    s.fx.assign(buffered ? n : 0, 0.0);
-    s.fy.assign(buffered ? n : 0, 0.0);
-    s.torque.assign(buffered ? n : 0, 0.0);
+    // The spill buffer (World::forces) and how far into later threads' rows it reaches.
+    const std::uint32_t own_end = row_begin_[t + 1];
+    s.spill_end = own_end;
+    for (std::uint32_t k = pairs_.start[row_begin_[t]]; k < pairs_.start[own_end]; ++k)
+      s.spill_end = std::max(s.spill_end, pairs_.other[k] + 1);
+    const bool spills = s.spill_end > own_end;
+    s.fx.assign(spills ? n : 0, 0.0);
+    s.fy.assign(spills ? n : 0, 0.0);
+    s.torque.assign(spills ? n : 0, 0.0);
     s.body.assign(walls_.bodies().size(), {});
     s.touch_block = block_entries;
     s.touch_index.resize(3 * block_entries);
@@ -387,7 +395,7 @@ void World::step() {
         config_.time_step.fixed > 0.0 && k_max > 0.0 && dt_ > critical_step_for(k_max);
     if (overlap > limits.max_overlap_ratio || dt_too_large || !std::isfinite(k_max)) {
       if (t == 0) unstable = true;
-      gather_forces(t);  // the failed step's forces, and the buffers cleared
+      gather_spills(t);  // the failed step's forces, and the spill buffers cleared
       return;
     }
     integrate(t);
@@ -462,17 +470,19 @@ void World::forces(int t) {
   s.k_max = s.overlap_max = s.fn_sum = 0.0;
   s.pair_contacts = s.wall_contacts = 0;
   for (auto& b : s.body) b = {};
-  // One thread adds into the particles' own force arrays. Several add into buffers of their own
-  // (ThreadScratch::fx), zero at this point: gather_forces, after the force passes, sums them
-  // into the particles' arrays row by row and clears them. Then each row of the particles'
-  // arrays is written by the one thread that owns it, and no cache line of them moves between
-  // cores every step (clearing them all here, in one thread, took every other thread's rows
-  // away from it each step: docs/BENCHMARKS.md).
-  if (scratch_.size() == 1) {
-    std::fill(particles_.fx.begin(), particles_.fx.end(), 0.0);
-    std::fill(particles_.fy.begin(), particles_.fy.end(), 0.0);
-    std::fill(particles_.torque.begin(), particles_.torque.end(), 0.0);
-  }
+  // Each thread adds the forces of its rows' contacts into the particles' arrays: all of its
+  // own rows' shares, and the partners' shares where the partner is one of its rows too. A
+  // partner beyond its rows (an entry's partner has the higher index, so only rows of later
+  // threads, near the split) gets its share in the thread's spill buffer instead, which
+  // gather_spills adds after the force passes. So each row of the particles' arrays is written
+  // by its own thread only, and it clears them here without waiting for the others; no cache
+  // line of them moves between cores in a step but those of the few spilled rows.
+  Particles& p = particles_;
+  const std::uint32_t begin = row_begin_[static_cast<std::size_t>(t)],
+                      end = row_begin_[static_cast<std::size_t>(t) + 1];
+  std::fill(p.fx.begin() + begin, p.fx.begin() + end, 0.0);
+  std::fill(p.fy.begin() + begin, p.fy.begin() + end, 0.0);
+  std::fill(p.torque.begin() + begin, p.torque.begin() + end, 0.0);
   s.d_normal = s.d_tangential = s.d_rolling = 0.0;
   // Rolling, energy tracking and friction are compile-time switches of the contact loops: off
   // means the code is not there (physics.md §2.4: no cost when rolling is off; no tangential
@@ -505,9 +515,14 @@ template <bool Rolling, bool Energy, bool Frictional>
 void World::pair_forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
-  double* const fx = scratch_.size() == 1 ? p.fx.data() : s.fx.data();
-  double* const fy = scratch_.size() == 1 ? p.fy.data() : s.fy.data();
-  double* const tq = scratch_.size() == 1 ? p.torque.data() : s.torque.data();
+  double* const fx = p.fx.data();
+  double* const fy = p.fy.data();
+  double* const tq = p.torque.data();
+  // Partners beyond the thread's rows: their shares go to the spill buffer (World::forces).
+  const std::uint32_t own_end = row_begin_[static_cast<std::size_t>(t) + 1];
+  double* const spill_fx = s.fx.data();
+  double* const spill_fy = s.fy.data();
+  double* const spill_tq = s.torque.data();
   const double* const x = p.x.data();
   const double* const y = p.y.data();
   const double* const r = p.radius.data();
@@ -630,12 +645,13 @@ void World::pair_forces(int t) {
       }
       const std::uint32_t j = cj[q], k = ck[q];
       const double fxk = o.fx[q], fyk = o.fy[q];
+      const bool own = j < own_end;  // always with one thread
       fxi += fxk;
       fyi += fyk;
-      fx[j] -= fxk;
-      fy[j] -= fyk;
+      (own ? fx : spill_fx)[j] -= fxk;
+      (own ? fy : spill_fy)[j] -= fyk;
       tqi += o.torque_i[q];
-      tq[j] += o.torque_j[q];
+      (own ? tq : spill_tq)[j] += o.torque_j[q];
       ft[k] = cft[q];
       if constexpr (Energy) {
         d_normal += o.d_normal[q];
@@ -670,9 +686,9 @@ template <bool Rolling, bool Energy, bool Frictional>
 void World::wall_forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
-  double* const fx = scratch_.size() == 1 ? p.fx.data() : s.fx.data();
-  double* const fy = scratch_.size() == 1 ? p.fy.data() : s.fy.data();
-  double* const tq = scratch_.size() == 1 ? p.torque.data() : s.torque.data();
+  double* const fx = p.fx.data();  // wall contacts load the thread's own rows only
+  double* const fy = p.fy.data();
+  double* const tq = p.torque.data();
   const std::vector<WallFeature>& features = walls_.features();
   const std::vector<WallBody>& bodies = walls_.bodies();
   ContactList& list = wall_pairs_;
@@ -756,40 +772,25 @@ void World::wall_forces(int t) {
   }
 }
 
-void World::gather_forces(int t) {
-  // Sum the threads' buffers in thread order (deterministic: the order one thread would add in
-  // for thread 0's rows), clearing them for the next step; p.fx then holds the whole contact
-  // force of the step. A buffer line another thread never wrote stays zero and is only read, so
-  // it stays in both cores' caches.
-  if (scratch_.size() == 1) return;
+void World::gather_spills(int t) {
+  // The earlier threads' spilled shares for this thread's rows, in thread order (deterministic),
+  // cleared for the next step; p.fx then holds the whole contact force of the step.
   Particles& p = particles_;
   const std::uint32_t begin = row_begin_[static_cast<std::size_t>(t)],
                       end = row_begin_[static_cast<std::size_t>(t) + 1];
-  ThreadScratch& first = scratch_[0];
-  for (std::uint32_t i = begin; i < end; ++i) {
-    p.fx[i] = first.fx[i];
-    p.fy[i] = first.fy[i];
-    p.torque[i] = first.torque[i];
-  }
-  for (std::size_t u = 1; u < scratch_.size(); ++u) {
+  for (std::size_t u = 0; u < static_cast<std::size_t>(t); ++u) {
     ThreadScratch& o = scratch_[u];
-    for (std::uint32_t i = begin; i < end; ++i) {
+    for (std::uint32_t i = begin; i < std::min(end, o.spill_end); ++i) {
       p.fx[i] += o.fx[i];
       p.fy[i] += o.fy[i];
       p.torque[i] += o.torque[i];
-    }
-  }
-  for (std::size_t u = 0; u < scratch_.size(); ++u) {
-    ThreadScratch& o = scratch_[u];
-    for (std::uint32_t i = begin; i < end; ++i) {
-      if (o.fx[i] != 0.0 || o.fy[i] != 0.0 || o.torque[i] != 0.0)
-        o.fx[i] = o.fy[i] = o.torque[i] = 0.0;
+      o.fx[i] = o.fy[i] = o.torque[i] = 0.0;
     }
   }
 }
 
 void World::integrate(int t) {
-  gather_forces(t);
+  gather_spills(t);
   Particles& p = particles_;
   const bool applied = p.has_applied_loads, damped = config_.local_damping > 0.0;
   if (applied) {

@@ -197,7 +197,7 @@ class World {
   void pair_forces(int t);
   template <bool Rolling, bool Energy, bool Frictional>
   void wall_forces(int t);
-  void gather_forces(int t);
+  void gather_spills(int t);
   void integrate(int t);
   template <bool Applied, bool Damped>
   void integrate_rows(int t);
