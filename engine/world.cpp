@@ -77,8 +77,10 @@ template <bool Applied, bool Damped>
   double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
   // Each row is independent; only the three sums combine them. As a SIMD reduction the kinetic
   // energy's sum is taken in another order (a diagnostic: the motion is the same bit for bit).
+  // A 64-bit index: with a 32-bit one the compiler cannot rule out its wrapping around, and
+  // the forced SIMD loop then addresses the arrays by gather and scatter instead of as runs.
 #pragma omp simd reduction(+ : kinetic) reduction(max : speed2_max, drift2_max)
-  for (std::uint32_t i = begin; i < end; ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     double fxi = fx[i], fyi = fy[i], tqi = torque[i];
     if constexpr (Applied) {
       fxi += applied_fx[i];
