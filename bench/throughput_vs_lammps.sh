@@ -3,6 +3,7 @@
 # 40 000 disks, 1 and 2 threads / MPI ranks, interleaved so both see the same machine.
 #
 #   bench/throughput_vs_lammps.sh BUILD_DIR SCRATCH [REPS]
+#   SIZES="10000" bench/throughput_vs_lammps.sh ...   (a subset of the sizes)
 #
 # LAMMPS: the peer input set of ../shared/bench/lammps (gran/hertz/history, 2D, mu 0.5, the same
 # diameters, stiffness and step), copied to SCRATCH. Its 10 000-disk packing is prepared by its
@@ -54,7 +55,7 @@ ours_rate() {  # ours_rate N THREADS STEPS
 }
 
 echo "size threads rep shearbox lammps ratio"
-for n in 1000 4000 10000 40000; do
+for n in ${SIZES:-1000 4000 10000 40000}; do
   steps=$(( 150000000 / n ))
   for t in 1 2; do
     for r in $(seq 1 "$REPS"); do
