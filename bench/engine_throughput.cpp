@@ -78,8 +78,9 @@ void add_sawtooth(Polyline& line, double x0, double x1, double y, double tooth, 
     line.points.push_back({x0 + (x1 - x0) * k / n, y + ((k % 2) ? dir * 0.5 * tooth : 0.0)});
 }
 
-// What determines the grown packing. Not the engine build: A/B pairs of builds start from the
-// same packing (threads do not either: growth is compared by figures only).
+// What the grown packing is kept under. Not the engine build, so that A/B pairs of two builds
+// time the same shearing from the same packing; not the thread count either, so a 2-thread run
+// may start from a packing grown on one thread (the last bits differ, the scene does not).
 std::string state_key(const Options& o) {
   return "engine_throughput n=" + std::to_string(o.particles) + " seed=" + std::to_string(o.seed) +
          " skin=" + std::to_string(o.skin);
