@@ -60,9 +60,14 @@ Options parse(int argc, char** argv) {
       o.friction = std::atof(v);
     else if (a == "--state")
       o.state = v;
-    else if (a == "--simd" && parse_simd_level(v))
-      o.simd = *parse_simd_level(v);
-    else {
+    else if (a == "--simd") {
+      const auto level = parse_simd_level(v);
+      if (!level) {
+        std::fprintf(stderr, "--simd takes baseline, avx2, avx512 or best, not %s\n", v);
+        std::exit(2);
+      }
+      o.simd = *level;
+    } else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       std::exit(2);
     }

@@ -7,8 +7,9 @@
 //   3. checks       - time step against the stable bound, overlaps (physics.md §2.5);
 //   4. integrate    - semi-implicit Euler for translation and rotation (§2.3), wall poses;
 //   5. time step    - the next dt from the current largest stiffness (§2.5).
-// With threads > 1 each thread owns a block of particle rows in pass 2 and writes to its own
-// force buffer; pass 4 sums the buffers in a fixed order, so results do not depend on timing.
+// With threads > 1 each thread owns a block of particle rows in pass 2 and adds into their force
+// arrays; shares for partners in later threads' rows go to a spill buffer that pass 4 adds in
+// thread order (docs/NUMERICS.md §6), so results do not depend on timing.
 #pragma once
 
 #include <cstdint>
