@@ -228,6 +228,16 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
         }
         continue;
       }
+      if (fptr == "/numerics/shear_time_step_safety") {
+        if (v.is_null()) {
+          spec.numerics.shear_time_step_safety.reset();
+        } else if (!v.is_number() || !(v.get<double>() >= 0.05 && v.get<double>() <= 1.0)) {
+          errors.push_back({fptr, "must be null or a number in [0.05, 1], got " + describe(v)});
+        } else {
+          spec.numerics.shear_time_step_safety = v.get<double>();
+        }
+        continue;
+      }
       if (fptr == "/analysis/snapshots_mm") {
         if (!v.is_array() || v.size() > 32) {
           errors.push_back({fptr, "must be an array of at most 32 displacements in mm"});
@@ -345,6 +355,8 @@ json to_json(const JobSpec& s) {
   }
   j["test"]["shear_velocity_mm_per_min"] =
       s.test.shear_velocity_mm_per_min ? json(*s.test.shear_velocity_mm_per_min) : json(nullptr);
+  j["numerics"]["shear_time_step_safety"] =
+      s.numerics.shear_time_step_safety ? json(*s.numerics.shear_time_step_safety) : json(nullptr);
   j["analysis"]["snapshots_mm"] = s.analysis.snapshots_mm;
   for (const BoolField& b : kBoolFields) j[json::json_pointer(b.pointer)] = s.analysis.*(b.member);
   return j;
@@ -386,6 +398,7 @@ DirectShearSetup to_setup(const JobSpec& s) {
   d.record_interval = s.test.record_interval_mm * 1e-3;
   for (double u : s.analysis.snapshots_mm) d.snapshots.push_back(u * 1e-3);
   d.time_step_safety = s.numerics.time_step_safety;
+  d.shear_time_step_safety = s.numerics.shear_time_step_safety.value_or(0.0);
   d.seed = static_cast<std::uint64_t>(s.seed);
   d.threads = s.numerics.threads >= 1 ? static_cast<int>(s.numerics.threads)
                                       : automatic_threads(direct_shear_particle_count(d));

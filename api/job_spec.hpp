@@ -48,6 +48,9 @@ struct TestSpec {
 
 struct NumericsSpec {
   double time_step_safety = 0.5;
+  // When given, the shearing stage runs at this safety and time_step_safety applies to
+  // generation and consolidation only (a cached specimen is reused across it).
+  std::optional<double> shear_time_step_safety;
   double threads = 0;  // integer-valued; 0 = automatic_threads()
 };
 

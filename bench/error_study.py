@@ -77,6 +77,7 @@ def run_case(binary, out_dir, c):
     cmd = [binary, "run", "--preset", c["preset"], "--out", target]
     for k, v in c["set"].items():
         cmd += ["--set", f"{k}={v}"]
+    cmd += c.get("args", [])  # e.g. a specimen cache shared by paired runs
     t0 = time.monotonic()
     with open(target + ".log", "w") as log:
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)

@@ -338,6 +338,7 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
 
   // 3. Shearing: friction switch, reference configuration, marked columns, lower box moves.
   w.set_material(s.material);
+  if (s.shear_time_step_safety > 0.0) w.set_time_step_safety(s.shear_time_step_safety);
   const Particles& p = w.particles();
   r.x0 = p.x;
   r.y0 = p.y;

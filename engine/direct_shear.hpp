@@ -38,6 +38,10 @@ struct DirectShearSetup {
   double record_interval = 0.05e-3;     // (unit: m)
   std::vector<double> snapshots;        // shear displacements to snapshot at (unit: m)
   double time_step_safety = 0.5;
+  // > 0: the shearing stage's time-step safety; generation and consolidation keep
+  // time_step_safety. It is not part of specimen_key(), so one consolidated specimen can be
+  // sheared at several steps (the paired error study, docs/BENCHMARKS.md).
+  double shear_time_step_safety = 0.0;
   int threads = 1;
   std::uint64_t seed = 1;
   // [choice] Area fraction the particle count is chosen for (the consolidated specimen then fills

@@ -184,6 +184,13 @@ double World::stiffness_floor() const {
                   pair_coef_.kn_coef * r_max_ * std::sqrt(0.5 * ratio));
 }
 
+void World::set_time_step_safety(double safety) {
+  if (!(safety > 0.0 && safety <= 2.0)) throw InvalidSetup("time_step.safety must lie in (0, 2]");
+  config_.time_step.safety = safety;
+  // dt_ == 0: nothing built yet, and the first build sets it.
+  if (config_.time_step.fixed <= 0.0 && dt_ > 0.0) dt_ = safety * critical_time_step();
+}
+
 double World::critical_time_step() const {
   if (m_min_ == 0.0) return std::numeric_limits<double>::infinity();  // nothing built yet
   return critical_step_for(std::max(last_.k_max, stiffness_floor()));

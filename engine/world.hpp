@@ -151,6 +151,9 @@ class World {
   void set_material(const Material& material);
   // Non-viscous local damping alpha (PFC), e.g. 0.7 while a packing is grown to equilibrium.
   void set_local_damping(double alpha) { config_.local_damping = alpha; }
+  // Time-step safety from the next step on, e.g. a shearing stage finer than its consolidation;
+  // throws InvalidSetup outside (0, 2]. No effect while a fixed step is set.
+  void set_time_step_safety(double safety);
   // Call after changing particles (positions, radii, count) other than through step().
   void invalidate() { stale_ = true; }
 

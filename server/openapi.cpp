@@ -76,6 +76,14 @@ json job_spec_schema() {
       {"maximum", 1e7},
       {"description", "when given, replaces inertial_number (unit: mm/min)"},
       {"x-unit", "mm/min"}};
+  groups["numerics"]["properties"]["shear_time_step_safety"] = {
+      {"type", "number"},
+      {"nullable", true},
+      {"minimum", 0.05},
+      {"maximum", 1},
+      {"description",
+       "when given, the shearing stage's time-step safety; time_step_safety then applies to "
+       "generation and consolidation only"}};
   groups["analysis"]["properties"]["snapshots_mm"] = {
       {"type", "array"},
       {"maxItems", 32},

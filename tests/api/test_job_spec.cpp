@@ -94,6 +94,21 @@ TEST_CASE("hard limits: particle count and run time, with the limit named") {
   CHECK(estimated_particle_steps(parse_job_spec(json::object())) < JobLimits{}.max_particle_steps);
 }
 
+TEST_CASE("a shearing-stage time-step safety: absent by default, validated, passed on") {
+  const JobSpec s = parse_job_spec(json::object());
+  CHECK_FALSE(s.numerics.shear_time_step_safety.has_value());
+  CHECK(to_setup(s).shear_time_step_safety == 0.0);
+  CHECK(to_json(s)["numerics"]["shear_time_step_safety"].is_null());
+  const JobSpec f = parse_job_spec({{"numerics", {{"shear_time_step_safety", 0.25}}}});
+  CHECK(to_setup(f).shear_time_step_safety == 0.25);
+  CHECK(to_setup(f).time_step_safety == 0.5);
+  CHECK(parse_job_spec(to_json(f)).numerics.shear_time_step_safety == 0.25);
+  CHECK(names(errors_of({{"numerics", {{"shear_time_step_safety", 0.01}}}}),
+              "/numerics/shear_time_step_safety", "[0.05, 1]"));
+  CHECK(names(errors_of({{"numerics", {{"shear_time_step_safety", "fine"}}}}),
+              "/numerics/shear_time_step_safety", "[0.05, 1]"));
+}
+
 TEST_CASE("shear speed from the inertial number, and back") {
   const JobSpec s = parse_job_spec(json::object());
   // I = (v / 10 d50) d50 sqrt(rho / sigma) => v = 10 I sqrt(sigma / rho) = 0.0614 m/s at defaults.

@@ -2,15 +2,16 @@
 // the same records, bit for bit, as one that makes it, and a key separates specimens that differ.
 #include <doctest/doctest.h>
 
-#include <map>
 #include <algorithm>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <thread>
 
 #include "api/job_spec.hpp"
 #include "api/specimen_store.hpp"
 #include "engine/direct_shear.hpp"
+#include "engine/errors.hpp"
 #include "support/temp_dir.hpp"
 
 using namespace shearbox;
@@ -96,6 +97,7 @@ TEST_CASE("a shearing-stage change reuses the specimen, a specimen change does n
   sheared.material.friction = 0.3;
   sheared.shear_velocity *= 2.0;
   sheared.record_interval *= 2.0;
+  sheared.shear_time_step_safety = 0.25;
   CHECK(specimen_key(sheared) == specimen_key(base));
   const auto reused = run_direct_shear(sheared, {}, nullptr, &cache);
   REQUIRE(reused);
@@ -115,6 +117,31 @@ TEST_CASE("a shearing-stage change reuses the specimen, a specimen change does n
     CHECK(specimen_key(other) != specimen_key(base));
   }
   CHECK(specimen_key(base).find(std::string(engine_fingerprint())) != std::string::npos);
+}
+
+TEST_CASE("a shearing-stage time-step safety shears the same specimen at a finer step") {
+  const DirectShearSetup base = small_setup(0.3);
+  const auto coarse = run_direct_shear(base, {});
+  DirectShearSetup same = base;  // the consolidation's own safety, given again: nothing changes
+  same.shear_time_step_safety = base.time_step_safety;
+  const auto again = run_direct_shear(same, {});
+  DirectShearSetup fine = base;
+  fine.shear_time_step_safety = 0.25;
+  const auto finer = run_direct_shear(fine, {});
+  REQUIRE(coarse);
+  REQUIRE(again);
+  REQUIRE(finer);
+  check_same_records(*coarse, *again);
+  // The same specimen (consolidation untouched), sheared with about half the step: the shear
+  // stage takes about twice the steps and the last step is about half.
+  CHECK(finer->specimen.porosity == coarse->specimen.porosity);
+  CHECK(finer->specimen.consolidation_steps == coarse->specimen.consolidation_steps);
+  CHECK(finer->x0 == coarse->x0);
+  CHECK(static_cast<double>(finer->shear_steps) / static_cast<double>(coarse->shear_steps) ==
+        doctest::Approx(2.0).epsilon(0.1));
+  CHECK(finer->time_step / coarse->time_step == doctest::Approx(0.5).epsilon(0.1));
+  fine.shear_time_step_safety = 2.5;
+  CHECK_THROWS_AS(run_direct_shear(fine, {}), InvalidSetup);
 }
 
 TEST_CASE("checkpoint bytes: damaged or foreign bytes are refused, not half-read") {
@@ -148,9 +175,7 @@ TEST_CASE("directory cache: stores, finds, evicts the least recently used, survi
   check_same_records(*made, *again);
 
   // A damaged file is a miss, and the run makes (and stores) the specimen again.
-  {
-    std::ofstream(cache.path_for(specimen_key(s)), std::ios::trunc) << "not a specimen";
-  }
+  { std::ofstream(cache.path_for(specimen_key(s)), std::ios::trunc) << "not a specimen"; }
   const auto remade = run_direct_shear(s, {}, nullptr, &cache);
   REQUIRE(remade);
   CHECK_FALSE(remade->specimen_from_cache);
