@@ -13,26 +13,23 @@
 
 namespace shearbox::pair_block {
 
-// Body arrays, indexed by particle. Positions and radii come in per contact instead (pass 1
-// has them at hand): read here by index, each would be a gather, built from scalar loads.
+// Body arrays, indexed by particle.
 struct Bodies {
+  const double* x;
+  const double* y;
   const double* vx;
   const double* vy;
   const double* omega;
+  const double* radius;
 };
 
 // The block's contact buffers, indexed by contact (0..n).
 struct Contacts {
-  // In: row (first disk) and other disk, from pass 1 the separation x_j - x_i and both radii;
-  // from pass 2: 1/d, overlap, a = sqrt(R* delta),
+  // In: row (first disk) and other disk; from pass 2: 1/d, overlap, a = sqrt(R* delta),
   // damping scale sqrt(m* a); R*, the rolling dashpot coefficient over the damping scale and
   // 1/R*^2 (the last two only with rolling resistance).
   const std::uint32_t* row;
   const std::uint32_t* other;
-  const double* dx;
-  const double* dy;
-  const double* r_i;
-  const double* r_j;
   const double* inv_d;
   const double* delta;
   const double* a;
@@ -70,11 +67,11 @@ template <bool Rolling, bool Energy, bool Frictional>
 #pragma GCC ivdep
   for (std::uint32_t q = 0; q < n; ++q) {
     const std::uint32_t i = o.row[q], j = o.other[q];
-    const double dx = o.dx[q], dy = o.dy[q];
+    const double dx = b.x[j] - b.x[i], dy = b.y[j] - b.y[i];
     const double inv_d = o.inv_d[q], delta = o.delta[q];
     const double nx = dx * inv_d, ny = dy * inv_d;
     // Contact point mid-way through the overlap: lever arms r - delta/2.
-    const double ai = o.r_i[q] - 0.5 * delta, aj = o.r_j[q] - 0.5 * delta;
+    const double ai = b.radius[i] - 0.5 * delta, aj = b.radius[j] - 0.5 * delta;
     const double dvx = b.vx[j] - b.vx[i], dvy = b.vy[j] - b.vy[i];
     const double wi = b.omega[i], wj = b.omega[j];
     ContactKinematics kin;

@@ -18,46 +18,27 @@ namespace {
 // Rows per block of the pair pass: its per-block contact buffers stay in L1.
 constexpr std::uint32_t kPairBlockRows = 64;
 // Per-contact arrays of the pair pass's block buffers (World::pair_forces).
-constexpr std::size_t kTouchArrays = 23;
+constexpr std::size_t kTouchArrays = 18;
 
-// Pass 2 of the pair pass over the touching entries of a block. In: the separation dx, dy,
-// the radii ri, rj, damp m*, r_star R*. Out: inv_d 1 / distance, delta the overlap, a the
-// contact half-width sqrt(R* delta), damp the damping scale sqrt(m* a). The squared distance
-// and radius sum are those pass 1 tested, computed the same way. Three dependent roots
+// Pass 2 of the pair pass over the touching entries of a block. In: d2 the squared distance,
+// a the radius sum, damp m*, r_star R*. Out: d2 becomes 1 / distance, delta the overlap, a the
+// contact half-width sqrt(R* delta), damp the damping scale sqrt(m* a). Three dependent roots
 // and a division per contact; over contiguous arrays with independent iterations the loop is
 // vectorised, so their latencies overlap. Roots and quotients are correctly rounded in every
 // lane width, so results do not depend on the SIMD level it runs at.
-[[gnu::always_inline]] inline void contact_roots(
-    std::uint32_t n, const double* __restrict dx, const double* __restrict dy,
-    const double* __restrict ri, const double* __restrict rj, double* __restrict inv_d,
-    double* __restrict delta, double* __restrict a, double* __restrict damp,
-    const double* __restrict r_star) {
+[[gnu::always_inline]] inline void contact_roots(std::uint32_t n, double* __restrict d2,
+                                                 double* __restrict delta, double* __restrict a,
+                                                 double* __restrict damp,
+                                                 const double* __restrict r_star) {
   for (std::uint32_t q = 0; q < n; ++q) {
-    const double dist = std::sqrt(dx[q] * dx[q] + dy[q] * dy[q]);
-    const double overlap = (ri[q] + rj[q]) - dist;
+    const double dist = std::sqrt(d2[q]);
+    const double overlap = a[q] - dist;
     const double half_width = std::sqrt(r_star[q] * overlap);
-    inv_d[q] = 1.0 / dist;
+    d2[q] = 1.0 / dist;
     delta[q] = overlap;
     a[q] = half_width;
     damp[q] = std::sqrt(damp[q] * half_width);
   }
-}
-// Pass 3c of the pair pass: the block's largest stiffness and overlap ratio (delta / r_min),
-// out of the scalar sums pass 3b, where their loads and the per-entry 1 / r_min load added to
-// the loop's register pressure. A maximum is exact in any order, so results stay bit for bit.
-[[gnu::always_inline]] inline void contact_maxima(std::uint32_t n, const double* __restrict k,
-                                                  const double* __restrict delta,
-                                                  const double* __restrict inv_r_min,
-                                                  double& k_max, double& overlap_max) {
-  double km = k_max, om = overlap_max;
-  // A 64-bit index, as in the integration pass: runs, not gathers.
-#pragma omp simd reduction(max : km, om)
-  for (std::size_t q = 0; q < n; ++q) {
-    km = std::max(km, k[q]);
-    om = std::max(om, delta[q] * inv_r_min[q]);
-  }
-  k_max = km;
-  overlap_max = om;
 }
 // The integration pass over rows [begin, end) (World::integrate_rows).
 namespace integrate {
@@ -554,7 +535,7 @@ void World::pair_forces(int t) {
   const double* const x = p.x.data();
   const double* const y = p.y.data();
   const double* const r = p.radius.data();
-  const pair_block::Bodies bodies{p.vx.data(), p.vy.data(), p.omega.data()};
+  const pair_block::Bodies bodies{x, y, p.vx.data(), p.vy.data(), p.omega.data(), r};
   const std::uint32_t* const start = pairs_.start.data();
   const std::uint32_t* const other = pairs_.other.data();
   const double* const r_star = pair_r_star_.data();
@@ -576,12 +557,8 @@ void World::pair_forces(int t) {
     next_slot += block;
     return a;
   };
-  double* __restrict const cdx = slot();    // x_j - x_i
-  double* __restrict const cdy = slot();
-  double* __restrict const cri = slot();    // r_i
-  double* __restrict const crj = slot();    // r_j
-  double* __restrict const cd = slot();     // 1 / distance
-  double* __restrict const ca = slot();     // a = sqrt(R* delta)
+  double* __restrict const cd = slot();     // squared distance, then 1 / distance
+  double* __restrict const ca = slot();     // radius sum, then a = sqrt(R* delta)
   double* __restrict const cdamp = slot();  // m*, then sqrt(m* a)
   double* __restrict const cr = slot();
   double* __restrict const cdelta = slot();
@@ -589,13 +566,8 @@ void World::pair_forces(int t) {
   double* __restrict const croll = slot();
   double* __restrict const cir2 = slot();
   double* __restrict const cmr = slot();
-  double* __restrict const cinvr = slot();  // 1 / r_min of the pair
   const pair_block::Contacts o{.row = ci,
                                .other = cj,
-                               .dx = cdx,
-                               .dy = cdy,
-                               .r_i = cri,
-                               .r_j = crj,
                                .inv_d = cd,
                                .delta = cdelta,
                                .a = ca,
@@ -634,8 +606,7 @@ void World::pair_forces(int t) {
       const double xi = x[i], yi = y[i], ri = r[i];
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
         const std::uint32_t j = other[k];
-        const double rj = r[j];
-        const double dx = x[j] - xi, dy = y[j] - yi, rs = ri + rj;
+        const double dx = x[j] - xi, dy = y[j] - yi, rs = ri + r[j];
         const double d2 = dx * dx + dy * dy;
         if (d2 >= rs * rs) {  // apart: the history ends with the contact (physics.md §2.1)
           ft[k] = 0.0;
@@ -645,10 +616,8 @@ void World::pair_forces(int t) {
         ck[n] = k;
         ci[n] = i;
         cj[n] = j;
-        cdx[n] = dx;
-        cdy[n] = dy;
-        cri[n] = ri;
-        crj[n] = rj;
+        cd[n] = d2;
+        ca[n] = rs;
         ++n;
       }
     }
@@ -659,7 +628,6 @@ void World::pair_forces(int t) {
       cr[q] = r_star[k];
       cdamp[q] = m_star[k];
       cft[q] = ft[k];
-      cinvr[q] = inv_r_min[k];
       if constexpr (Rolling) {
         croll[q] = roll_damp[k];
         cmr[q] = mr[k];
@@ -669,9 +637,8 @@ void World::pair_forces(int t) {
     // Pass 2: 1 / distance, overlap, contact half-width a, damping scale. Pass 3a: the law,
     // contact by contact (engine/pair_block.hpp). Both vectorised, at the world's SIMD level.
     simd::at_simd_level(simd_, [&] {
-      contact_roots(n, cdx, cdy, cri, crj, cd, cdelta, ca, cdamp, cr);
+      contact_roots(n, cd, cdelta, ca, cdamp, cr);
       pair_block::contact_law<Rolling, Energy, Frictional>(c, dt, n, bodies, o);
-      contact_maxima(n, o.k_max, cdelta, cinvr, k_max, overlap_max);
     });
     // Pass 3b: the sums, in row order as one loop would give them (results do not depend on
     // the block size), and the springs back to the list.
@@ -703,6 +670,8 @@ void World::pair_forces(int t) {
         mr[k] = cmr[q];
         if constexpr (Energy) d_rolling += o.d_rolling[q];
       }
+      k_max = std::max(k_max, o.k_max[q]);
+      overlap_max = std::max(overlap_max, cdelta[q] * inv_r_min[k]);
       fn_sum += o.fn[q];
     }
     fx[i] += fxi;
