@@ -16,6 +16,7 @@ again. Standard library only.
 """
 import argparse
 import csv
+import json
 import math
 import os
 import sys
@@ -56,6 +57,13 @@ def cases(out_dir, seeds):
     return groups["default"] + groups["variant"] + groups["reference"]
 
 
+def porosity(out_dir, name):
+    try:
+        return json.load(open(os.path.join(out_dir, name, "result.json")))["parameters"]["porosity"]
+    except (OSError, ValueError, KeyError):
+        return None
+
+
 def report(out_dir, all_cases):
     m = {c["name"]: metrics(out_dir, c["name"]) for c in all_cases}
     rows, lines = [], []
@@ -69,10 +77,14 @@ def report(out_dir, all_cases):
             for c in all_cases:
                 if c["preset"] != preset or c["variant"] != variant:
                     continue
-                ref = m.get(f"pair-{preset}-s{c['seed']}-reference")
+                ref_name = f"pair-{preset}-s{c['seed']}-reference"
+                ref = m.get(ref_name)
                 mine = m.get(c["name"])
                 if mine is None:
                     continue
+                # A pair must shear one specimen: the consolidated porosity, bit for bit.
+                if ref is not None and porosity(out_dir, c["name"]) != porosity(out_dir, ref_name):
+                    raise SystemExit(f"{c['name']}: not the reference's specimen")
                 cpu.append(mine["cpu_s"])
                 if ref is None:
                     continue
@@ -90,8 +102,24 @@ def report(out_dir, all_cases):
             if not cpu:
                 continue
             cpu_med = sorted(cpu)[len(cpu) // 2]
-            if variant == "reference" or n == 0:
-                lines.append(f"| {preset} | {variant} | {len(cpu)} | | | | | | {cpu_med:.0f} |")
+            if variant == "reference":
+                # The reference's own seed-to-seed scatter (standard deviation): the issue asks
+                # for it beside the errors.
+                refs = [m[c["name"]] for c in all_cases if c["preset"] == preset and
+                        c["variant"] == "reference" and m.get(c["name"])]
+                cells = []
+                for k in KEYS:
+                    xs = [r[k] for r in refs if r[k] is not None]
+                    if len(xs) > 1:
+                        mean = sum(xs) / len(xs)
+                        sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (len(xs) - 1))
+                        cells.append(f"{mean:.2f} (sd {sd:.2f})")
+                    else:
+                        cells.append("–")
+                lines.append(f"| {preset} | reference: mean (seed sd) | {len(refs)} | " +
+                             " | ".join(cells) + f" | | {cpu_med:.0f} |")
+                continue
+            if n == 0:
                 continue
 
             def stat(xs):
@@ -119,7 +147,8 @@ def report(out_dir, all_cases):
     lines.append("Δ = setting − reference on the same specimen (seed); the reference shears it "
                  "at I = 1e-4, shear safety 0.25, records every 0.025 mm. The verdict column "
                  "gives |mean| + 2 standard errors against the limit, for peak φds, end φds and "
-                 "peak ψ in that order.")
+                 "peak ψ in that order. The reference row gives its values' mean and their "
+                 "standard deviation over the seeds (the specimen scatter).")
     if rows:
         with open(os.path.join(out_dir, "paired.csv"), "w", newline="") as f:
             fields = sorted({k for r in rows for k in r})
