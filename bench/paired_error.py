@@ -57,6 +57,13 @@ def cases(out_dir, seeds):
     return groups["default"] + groups["variant"] + groups["reference"]
 
 
+def student_t95(dof):
+    """Two-sided 95 % quantile of Student's t (tabulated; 1.96 beyond the table)."""
+    table = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306,
+             9: 2.262, 10: 2.228}
+    return table.get(dof, 1.96)
+
+
 def porosity(out_dir, name):
     try:
         return json.load(open(os.path.join(out_dir, name, "result.json")))["parameters"]["porosity"]
@@ -66,9 +73,9 @@ def porosity(out_dir, name):
 
 def report(out_dir, all_cases):
     m = {c["name"]: metrics(out_dir, c["name"]) for c in all_cases}
-    rows, lines = [], []
+    rows, lines, summary = [], [], []
     lines.append("| preset | setting | seeds | Δpeak φds (mean ± sd) | Δend φds | Δpeak ψ | ΔθR | "
-                 "within limits (mean + 2 se) | CPU s (median) |")
+                 "within limits (|mean| + t se, 95 %) | CPU s (median) |")
     lines.append("|" + "---|" * 9)
     for preset in ("D", "I"):
         for variant in list(VARIANTS) + ["reference"]:
@@ -118,6 +125,8 @@ def report(out_dir, all_cases):
                         cells.append("–")
                 lines.append(f"| {preset} | reference: mean (seed sd) | {len(refs)} | " +
                              " | ".join(cells) + f" | | {cpu_med:.0f} |")
+                summary.append({"preset": preset, "variant": variant, "cpu_s": cpu_med,
+                                "norm_mean": 0.0, "norm_bound": 0.0})
                 continue
             if n == 0:
                 continue
@@ -129,6 +138,7 @@ def report(out_dir, all_cases):
                 return mean, sd
 
             cells, verdict = [], []
+            norm_mean = norm_bound = 0.0
             for k in KEYS:
                 xs = diffs[k]
                 if not xs:
@@ -137,16 +147,22 @@ def report(out_dir, all_cases):
                 mean, sd = stat(xs)
                 cells.append(f"{mean:+.2f} ± {sd:.2f}")
                 if k in LIMITS and len(xs) > 1:
-                    # Within the limit with ~95 % confidence: |mean| + 2 standard errors.
-                    bound = abs(mean) + 2.0 * sd / math.sqrt(len(xs))
+                    # Within the limit with 95 % confidence: |mean| + t standard errors, t the
+                    # two-sided 95 % Student quantile for len(xs) - 1 degrees of freedom.
+                    bound = abs(mean) + student_t95(len(xs) - 1) * sd / math.sqrt(len(xs))
+                    norm_mean = max(norm_mean, abs(mean) / LIMITS[k])
+                    norm_bound = max(norm_bound, bound / LIMITS[k])
                     verdict.append(f"{'yes' if bound <= LIMITS[k] else 'NO'} "
                                    f"({bound:.2f}/{LIMITS[k]:g})")
             lines.append(f"| {preset} | {variant} | {n} | " + " | ".join(cells) + " | " +
                          ", ".join(verdict) + f" | {cpu_med:.0f} |")
+            summary.append({"preset": preset, "variant": variant, "cpu_s": cpu_med,
+                            "norm_mean": norm_mean, "norm_bound": norm_bound})
     lines.append("")
     lines.append("Δ = setting − reference on the same specimen (seed); the reference shears it "
                  "at I = 1e-4, shear safety 0.25, records every 0.025 mm. The verdict column "
-                 "gives |mean| + 2 standard errors against the limit, for peak φds, end φds and "
+                 "gives |mean| + t standard errors (95 %, Student t, n - 1 degrees of freedom) "
+                 "against the limit, for peak φds, end φds and "
                  "peak ψ in that order. The reference row gives its values' mean and their "
                  "standard deviation over the seeds (the specimen scatter).")
     if rows:
@@ -156,8 +172,76 @@ def report(out_dir, all_cases):
             w.writeheader()
             for r in rows:
                 w.writerow(r)
+    # Pareto front per preset over (CPU, the conservative normalised error |mean| + t se).
+    for r in summary:
+        r["pareto"] = not any(o is not r and o["preset"] == r["preset"] and
+                              o["cpu_s"] <= r["cpu_s"] and o["norm_bound"] <= r["norm_bound"] and
+                              (o["cpu_s"] < r["cpu_s"] or o["norm_bound"] < r["norm_bound"])
+                              for o in summary)
+    lines.append("")
+    lines.append("Pareto front (CPU against (|mean| + t se) / limit): " + "; ".join(
+        f"{r['preset']} {r['variant']}" for r in summary if r["pareto"]) + ".")
     open(os.path.join(out_dir, "paired.md"), "w").write("\n".join(lines) + "\n")
+    if summary:
+        svg(os.path.join(out_dir, "paired.svg"), summary)
     print("\n".join(lines))
+
+
+def svg(path, summary):
+    """Normalised paired error against CPU time, log-x, one panel per preset: a bar from
+    |mean| to |mean| + t se (95 %), Pareto points ringed, the limit dashed."""
+    W, H, M = 720, 300, 55
+    presets = sorted({r["preset"] for r in summary})
+    pw = (W - M * (len(presets) + 1)) / len(presets)
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" '
+           'font-family="sans-serif" font-size="11">',
+           f'<rect width="{W}" height="{H}" fill="white"/>']
+    for n, preset in enumerate(presets):
+        rs = [r for r in summary if r["preset"] == preset]
+        x0 = M + n * (pw + M)
+        ymax = max(2.0, max(r["norm_bound"] for r in rs) * 1.15)
+        tmin, tmax = min(r["cpu_s"] for r in rs) / 1.6, max(r["cpu_s"] for r in rs) * 1.6
+        X = lambda t: x0 + pw * math.log(t / tmin) / math.log(tmax / tmin)
+        Y = lambda e: H - M - (H - 2 * M) * min(e, ymax) / ymax
+        out.append(f'<rect x="{x0}" y="{M}" width="{pw}" height="{H - 2 * M}" fill="none" '
+                   'stroke="#444"/>')
+        out.append(f'<text x="{x0 + pw / 2}" y="{M - 20}" text-anchor="middle" '
+                   f'font-weight="bold">preset {preset}, paired (44 x 28 mm)</text>')
+        out.append(f'<line x1="{x0}" x2="{x0 + pw}" y1="{Y(1)}" y2="{Y(1)}" stroke="#d62728" '
+                   'stroke-dasharray="4 3"/>')
+        out.append(f'<text x="{x0 + pw - 3}" y="{Y(1) - 4}" text-anchor="end" fill="#d62728">'
+                   'limit (1° φ, 1.5° ψ)</text>')
+        t = 10 ** math.floor(math.log10(tmin))
+        while t <= tmax:
+            for f in (1, 2, 5):
+                if tmin <= t * f <= tmax:
+                    out.append(f'<text x="{X(t * f):.1f}" y="{H - M + 14}" '
+                               f'text-anchor="middle">{t * f:g}</text>')
+            t *= 10
+        for e in range(0, int(ymax) + 1):
+            out.append(f'<text x="{x0 - 5}" y="{Y(e) + 4:.1f}" text-anchor="end">{e}</text>')
+        front = sorted((r for r in rs if r["pareto"]), key=lambda r: r["cpu_s"])
+        if len(front) > 1:
+            pts = " ".join(f"{X(r['cpu_s']):.1f},{Y(r['norm_bound']):.1f}" for r in front)
+            out.append(f'<polyline points="{pts}" fill="none" stroke="#000"/>')
+        for r in rs:
+            cx = X(r["cpu_s"])
+            color = "#d62728" if r["variant"] == "default" else "#1f77b4"
+            out.append(f'<line x1="{cx:.1f}" x2="{cx:.1f}" y1="{Y(r["norm_mean"]):.1f}" '
+                       f'y2="{Y(r["norm_bound"]):.1f}" stroke="{color}" stroke-width="2"/>')
+            out.append(f'<circle cx="{cx:.1f}" cy="{Y(r["norm_mean"]):.1f}" r="4" '
+                       f'fill="{color}"/>')
+            if r["pareto"]:
+                out.append(f'<circle cx="{cx:.1f}" cy="{Y(r["norm_bound"]):.1f}" r="6" '
+                           'fill="none" stroke="#000"/>')
+            out.append(f'<text x="{cx + 7:.1f}" y="{Y(r["norm_bound"]) - 6:.1f}">'
+                       f'{r["variant"]}</text>')
+        out.append(f'<text x="{x0 + pw / 2}" y="{H - M + 30}" text-anchor="middle">CPU time '
+                   'of the run (s, log)</text>')
+    out.append(f'<text x="14" y="{H / 2}" transform="rotate(-90 14 {H / 2})" '
+               'text-anchor="middle">paired error / limit (dot |mean|, bar to + t se)</text>')
+    out.append("</svg>")
+    open(path, "w").write("\n".join(out) + "\n")
 
 
 def main():
