@@ -34,6 +34,9 @@ VARIANTS = {
     "default": {},
     "I5e-4": {"test.inertial_number": 5e-4},
     "fast": {"test.inertial_number": 2e-3, "numerics.shear_time_step_safety": 1.0},
+    # The default's trajectory recorded as finely as the reference: what of the difference is
+    # the record interval (a measurement setting) rather than the motion.
+    "rec0.025": {"test.record_interval_mm": 0.025},
 }
 
 
