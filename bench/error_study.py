@@ -74,6 +74,12 @@ def run_case(binary, out_dir, c):
     target = os.path.join(out_dir, c["name"])
     if os.path.exists(os.path.join(target, "result.json")):
         return
+    # A claim, made atomically, lets two runners share one OUT without running a case twice.
+    # A runner killed mid-case leaves its claim: delete OUT/*.claim of unfinished cases to resume.
+    try:
+        os.close(os.open(target + ".claim", os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+    except FileExistsError:
+        return
     cmd = [binary, "run", "--preset", c["preset"], "--out", target]
     for k, v in c["set"].items():
         cmd += ["--set", f"{k}={v}"]
