@@ -37,6 +37,8 @@ VARIANTS = {
     # The default's trajectory recorded as finely as the reference: what of the difference is
     # the record interval (a measurement setting) rather than the motion.
     "rec0.025": {"test.record_interval_mm": 0.025},
+    # The reference's step at the default's speed: what of the difference is the time step.
+    "safety0.25": {"numerics.shear_time_step_safety": 0.25},
 }
 
 
