@@ -177,14 +177,17 @@ def report(out_dir, all_cases):
             w.writeheader()
             for r in rows:
                 w.writerow(r)
-    # Pareto front per preset over (CPU, the conservative normalised error |mean| + t se).
+    # Pareto front per preset over (CPU, the estimated normalised error |mean| / limit). Not
+    # over the 95 % bound: with a few seeds the bound is set by how far the trajectories part
+    # (chaos, the same for every setting), and would rank settings by that noise.
     for r in summary:
         r["pareto"] = not any(o is not r and o["preset"] == r["preset"] and
-                              o["cpu_s"] <= r["cpu_s"] and o["norm_bound"] <= r["norm_bound"] and
-                              (o["cpu_s"] < r["cpu_s"] or o["norm_bound"] < r["norm_bound"])
+                              o["cpu_s"] <= r["cpu_s"] and o["norm_mean"] <= r["norm_mean"] and
+                              (o["cpu_s"] < r["cpu_s"] or o["norm_mean"] < r["norm_mean"])
                               for o in summary)
     lines.append("")
-    lines.append("Pareto front (CPU against (|mean| + t se) / limit): " + "; ".join(
+    lines.append("Pareto front (CPU against |mean| / limit, the largest over the three limited "
+                 "quantities): " + "; ".join(
         f"{r['preset']} {r['variant']}" for r in summary if r["pareto"]) + ".")
     open(os.path.join(out_dir, "paired.md"), "w").write("\n".join(lines) + "\n")
     if summary:
@@ -227,7 +230,7 @@ def svg(path, summary):
             out.append(f'<text x="{x0 - 5}" y="{Y(e) + 4:.1f}" text-anchor="end">{e}</text>')
         front = sorted((r for r in rs if r["pareto"]), key=lambda r: r["cpu_s"])
         if len(front) > 1:
-            pts = " ".join(f"{X(r['cpu_s']):.1f},{Y(r['norm_bound']):.1f}" for r in front)
+            pts = " ".join(f"{X(r['cpu_s']):.1f},{Y(r['norm_mean']):.1f}" for r in front)
             out.append(f'<polyline points="{pts}" fill="none" stroke="#000"/>')
         for r in rs:
             cx = X(r["cpu_s"])
@@ -237,7 +240,7 @@ def svg(path, summary):
             out.append(f'<circle cx="{cx:.1f}" cy="{Y(r["norm_mean"]):.1f}" r="4" '
                        f'fill="{color}"/>')
             if r["pareto"]:
-                out.append(f'<circle cx="{cx:.1f}" cy="{Y(r["norm_bound"]):.1f}" r="6" '
+                out.append(f'<circle cx="{cx:.1f}" cy="{Y(r["norm_mean"]):.1f}" r="7" '
                            'fill="none" stroke="#000"/>')
             out.append(f'<text x="{cx + 7:.1f}" y="{Y(r["norm_bound"]) - 6:.1f}">'
                        f'{r["variant"]}</text>')
