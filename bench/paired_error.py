@@ -131,7 +131,7 @@ def report(out_dir, all_cases):
                 lines.append(f"| {preset} | reference: mean (seed sd) | {len(refs)} | " +
                              " | ".join(cells) + f" | | {cpu_med:.0f} |")
                 summary.append({"preset": preset, "variant": variant, "cpu_s": cpu_med,
-                                "norm_mean": 0.0, "norm_bound": 0.0})
+                                "norm_mean": 0.0, "norm_bound": 0.0, "norm_peak": 0.0})
                 continue
             if n == 0:
                 continue
@@ -143,7 +143,7 @@ def report(out_dir, all_cases):
                 return mean, sd
 
             cells, verdict = [], []
-            norm_mean = norm_bound = 0.0
+            norm_mean = norm_bound = norm_peak = 0.0
             for k in KEYS:
                 xs = diffs[k]
                 if not xs:
@@ -156,13 +156,16 @@ def report(out_dir, all_cases):
                     # two-sided 95 % Student quantile for len(xs) - 1 degrees of freedom.
                     bound = abs(mean) + student_t95(len(xs) - 1) * sd / math.sqrt(len(xs))
                     norm_mean = max(norm_mean, abs(mean) / LIMITS[k])
+                    if k != "end_phi_ds_deg":
+                        norm_peak = max(norm_peak, abs(mean) / LIMITS[k])
                     norm_bound = max(norm_bound, bound / LIMITS[k])
                     verdict.append(f"{'yes' if bound <= LIMITS[k] else 'NO'} "
                                    f"({bound:.2f}/{LIMITS[k]:g})")
             lines.append(f"| {preset} | {variant} | {n} | " + " | ".join(cells) + " | " +
                          ", ".join(verdict) + f" | {cpu_med:.0f} |")
             summary.append({"preset": preset, "variant": variant, "cpu_s": cpu_med,
-                            "norm_mean": norm_mean, "norm_bound": norm_bound})
+                            "norm_mean": norm_mean, "norm_bound": norm_bound,
+                            "norm_peak": norm_peak})
     lines.append("")
     lines.append("Δ = setting − reference on the same specimen (seed); the reference shears it "
                  "at I = 1e-4, shear safety 0.25, records every 0.025 mm. The verdict column "
@@ -185,10 +188,18 @@ def report(out_dir, all_cases):
                               o["cpu_s"] <= r["cpu_s"] and o["norm_mean"] <= r["norm_mean"] and
                               (o["cpu_s"] < r["cpu_s"] or o["norm_mean"] < r["norm_mean"])
                               for o in summary)
+    def front(key):
+        return [r for r in summary if not any(
+            o is not r and o["preset"] == r["preset"] and o["cpu_s"] <= r["cpu_s"] and
+            o[key] <= r[key] and (o["cpu_s"] < r["cpu_s"] or o[key] < r[key]) for o in summary)]
+
     lines.append("")
     lines.append("Pareto front (CPU against |mean| / limit, the largest over the three limited "
                  "quantities): " + "; ".join(
         f"{r['preset']} {r['variant']}" for r in summary if r["pareto"]) + ".")
+    lines.append("The same over peak φds and peak ψ only (the end φds left out where its paired "
+                 "spread is larger than the differences between settings): " + "; ".join(
+        f"{r['preset']} {r['variant']} ({r['norm_peak']:.2f})" for r in front("norm_peak")) + ".")
     open(os.path.join(out_dir, "paired.md"), "w").write("\n".join(lines) + "\n")
     if summary:
         svg(os.path.join(out_dir, "paired.svg"), summary)
