@@ -80,7 +80,7 @@ def report(out_dir, all_cases):
     m = {c["name"]: metrics(out_dir, c["name"]) for c in all_cases}
     rows, lines, summary = [], [], []
     lines.append("| preset | setting | seeds | Δpeak φds (mean ± sd) | Δend φds | Δpeak ψ | ΔθR | "
-                 "within limits (|mean| + t se, 95 %) | CPU s (median) |")
+                 "within limits (abs. mean + t se, 95 %) | CPU s (median) |")
     lines.append("|" + "---|" * 9)
     for preset in ("D", "I"):
         for variant in list(VARIANTS) + ["reference"]:
