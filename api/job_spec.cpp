@@ -438,8 +438,11 @@ double estimated_particle_steps(const JobSpec& s) {
   const DirectShearSetup d = to_setup(s);
   const StiffestContact c = stiffest_contact(d);
   const double bt = d.material.damping_ratio_shear * std::sqrt(3.0);
-  const double dt = d.time_step_safety * 2.0 * std::sqrt(c.mass / (6.0 * c.stiffness)) *
-                    (std::sqrt(1.0 + bt * bt) - bt);
+  // The shearing stage's step: its own safety when given.
+  const double safety =
+      d.shear_time_step_safety > 0.0 ? d.shear_time_step_safety : d.time_step_safety;
+  const double dt =
+      safety * 2.0 * std::sqrt(c.mass / (6.0 * c.stiffness)) * (std::sqrt(1.0 + bt * bt) - bt);
   // Generation and consolidation take of the order of 1e5 steps (measured 0.3-1.5e5).
   const double steps = d.max_displacement / (d.shear_velocity * dt) + 2e5;
   return steps * static_cast<double>(direct_shear_particle_count(d));

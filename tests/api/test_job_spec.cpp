@@ -103,6 +103,10 @@ TEST_CASE("a shearing-stage time-step safety: absent by default, validated, pass
   CHECK(to_setup(f).shear_time_step_safety == 0.25);
   CHECK(to_setup(f).time_step_safety == 0.5);
   CHECK(parse_job_spec(to_json(f)).numerics.shear_time_step_safety == 0.25);
+  // The run-time limit counts the shearing stage at its own step: half the step, ~twice the work.
+  const double ratio = estimated_particle_steps(f) / estimated_particle_steps(s);
+  CHECK(ratio > 1.5);
+  CHECK(ratio < 2.0);
   CHECK(names(errors_of({{"numerics", {{"shear_time_step_safety", 0.01}}}}),
               "/numerics/shear_time_step_safety", "[0.05, 1]"));
   CHECK(names(errors_of({{"numerics", {{"shear_time_step_safety", "fine"}}}}),
