@@ -212,6 +212,31 @@ def report(out_dir, all_cases):
     print("\n".join(lines))
 
 
+def panel(out, x0, pw, H, M, tmin, tmax, ymax, title):
+    """One panel of an error-against-CPU plot: frame, title, the limit line at 1, log-x and
+    y ticks. Returns the maps X(cpu seconds) and Y(normalised error) to SVG coordinates."""
+    X = lambda t: x0 + pw * math.log(t / tmin) / math.log(tmax / tmin)
+    Y = lambda e: H - M - (H - 2 * M) * min(e, ymax) / ymax
+    out.append(f'<rect x="{x0}" y="{M}" width="{pw}" height="{H - 2 * M}" fill="none" '
+               'stroke="#444"/>')
+    out.append(f'<text x="{x0 + pw / 2}" y="{M - 20}" text-anchor="middle" '
+               f'font-weight="bold">{title}</text>')
+    out.append(f'<line x1="{x0}" x2="{x0 + pw}" y1="{Y(1)}" y2="{Y(1)}" stroke="#d62728" '
+               'stroke-dasharray="4 3"/>')
+    out.append(f'<text x="{x0 + pw - 3}" y="{Y(1) - 4}" text-anchor="end" fill="#d62728">'
+               'limit (1° φ, 1.5° ψ)</text>')
+    t = 10 ** math.floor(math.log10(tmin))
+    while t <= tmax:
+        for f in (1, 2, 5):
+            if tmin <= t * f <= tmax:
+                out.append(f'<text x="{X(t * f)}" y="{H - M + 14}" text-anchor="middle">'
+                           f'{t * f:g}</text>')
+        t *= 10
+    for e in range(0, int(ymax) + 1):
+        out.append(f'<text x="{x0 - 5}" y="{Y(e) + 4}" text-anchor="end">{e}</text>')
+    return X, Y
+
+
 def svg(path, table):
     """Normalised error against CPU time, log-x, one panel per preset; Pareto points ringed."""
     W, H, M = 760, 330, 55
@@ -229,25 +254,7 @@ def svg(path, table):
         ymax = max(2.0, max(min(r["normalised_error"], 6.0) for r in rows) * 1.1)
         tmin = min(r["cpu_s"] for r in rows) / 1.5
         tmax = max(r["cpu_s"] for r in rows) * 1.5
-        X = lambda t: x0 + pw * math.log(t / tmin) / math.log(tmax / tmin)
-        Y = lambda e: H - M - (H - 2 * M) * min(e, ymax) / ymax
-        out.append(f'<rect x="{x0}" y="{M}" width="{pw}" height="{H - 2 * M}" fill="none" '
-                   'stroke="#444"/>')
-        out.append(f'<text x="{x0 + pw / 2}" y="{M - 20}" text-anchor="middle" '
-                   f'font-weight="bold">preset {preset} (44 x 28 mm)</text>')
-        out.append(f'<line x1="{x0}" x2="{x0 + pw}" y1="{Y(1)}" y2="{Y(1)}" stroke="#d62728" '
-                   'stroke-dasharray="4 3"/>')
-        out.append(f'<text x="{x0 + pw - 3}" y="{Y(1) - 4}" text-anchor="end" fill="#d62728">'
-                   'limit (1° φ, 1.5° ψ)</text>')
-        t = 10 ** math.floor(math.log10(tmin))
-        while t <= tmax:
-            for f in (1, 2, 5):
-                if tmin <= t * f <= tmax:
-                    out.append(f'<text x="{X(t * f)}" y="{H - M + 14}" text-anchor="middle">'
-                               f'{t * f:g}</text>')
-            t *= 10
-        for e in range(0, int(ymax) + 1):
-            out.append(f'<text x="{x0 - 5}" y="{Y(e) + 4}" text-anchor="end">{e}</text>')
+        X, Y = panel(out, x0, pw, H, M, tmin, tmax, ymax, f"preset {preset} (44 x 28 mm)")
         front = sorted((r for r in rows if r.get("pareto")), key=lambda r: r["cpu_s"])
         if len(front) > 1:
             pts = " ".join(f"{X(r['cpu_s']):.1f},{Y(r['normalised_error']):.1f}" for r in front)

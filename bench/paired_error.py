@@ -23,7 +23,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from error_study import BASE, KEYS, LIMITS, STUDY_BOX, metrics, run_case  # noqa: E402
+from error_study import BASE, KEYS, LIMITS, STUDY_BOX, metrics, panel, run_case  # noqa: E402
 
 # The reference's shearing stage (issue: small step, I = 1e-4, fine records), on the base's
 # specimen: consolidation keeps the base's safety 0.5.
@@ -220,25 +220,8 @@ def svg(path, summary):
         x0 = M + n * (pw + M)
         ymax = max(2.0, max(r["norm_bound"] for r in rs) * 1.15)
         tmin, tmax = min(r["cpu_s"] for r in rs) / 1.6, max(r["cpu_s"] for r in rs) * 1.6
-        X = lambda t: x0 + pw * math.log(t / tmin) / math.log(tmax / tmin)
-        Y = lambda e: H - M - (H - 2 * M) * min(e, ymax) / ymax
-        out.append(f'<rect x="{x0}" y="{M}" width="{pw}" height="{H - 2 * M}" fill="none" '
-                   'stroke="#444"/>')
-        out.append(f'<text x="{x0 + pw / 2}" y="{M - 20}" text-anchor="middle" '
-                   f'font-weight="bold">preset {preset}, paired (44 x 28 mm)</text>')
-        out.append(f'<line x1="{x0}" x2="{x0 + pw}" y1="{Y(1)}" y2="{Y(1)}" stroke="#d62728" '
-                   'stroke-dasharray="4 3"/>')
-        out.append(f'<text x="{x0 + pw - 3}" y="{Y(1) - 4}" text-anchor="end" fill="#d62728">'
-                   'limit (1° φ, 1.5° ψ)</text>')
-        t = 10 ** math.floor(math.log10(tmin))
-        while t <= tmax:
-            for f in (1, 2, 5):
-                if tmin <= t * f <= tmax:
-                    out.append(f'<text x="{X(t * f):.1f}" y="{H - M + 14}" '
-                               f'text-anchor="middle">{t * f:g}</text>')
-            t *= 10
-        for e in range(0, int(ymax) + 1):
-            out.append(f'<text x="{x0 - 5}" y="{Y(e) + 4:.1f}" text-anchor="end">{e}</text>')
+        X, Y = panel(out, x0, pw, H, M, tmin, tmax, ymax,
+                     f"preset {preset}, paired (44 x 28 mm)")
         front = sorted((r for r in rs if r["pareto"]), key=lambda r: r["cpu_s"])
         if len(front) > 1:
             pts = " ".join(f"{X(r['cpu_s']):.1f},{Y(r['norm_mean']):.1f}" for r in front)
