@@ -95,6 +95,7 @@ class WallSet {
   };
   std::vector<LocalFeature> local_;
   std::vector<WallFeature> features_;
+  std::vector<Vec2> rotation_;  // per body: (cos, sin) of its angle, scratch of update_features
 };
 
 }  // namespace shearbox

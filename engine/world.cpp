@@ -285,6 +285,14 @@ void World::derive() {
       ++i;
     row_begin_[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(i);
   }
+  wall_rows_.clear();
+  for (std::uint32_t i = 0; i < n; ++i)
+    if (wall_pairs_.start[i + 1] > wall_pairs_.start[i]) wall_rows_.push_back(i);
+  wall_row_begin_.resize(row_begin_.size());
+  for (std::size_t t = 0; t < row_begin_.size(); ++t)
+    wall_row_begin_[t] = static_cast<std::uint32_t>(
+        std::lower_bound(wall_rows_.begin(), wall_rows_.end(), row_begin_[t]) -
+        wall_rows_.begin());
   // The largest number of pair entries in one block of rows, over every thread's blocks.
   std::size_t block_entries = 1;
   for (int t = 0; t < threads; ++t)
@@ -704,10 +712,10 @@ void World::wall_forces(int t) {
   const ContactCoefficients c = wall_coef_;
   const double dt = dt_;
 
-  const std::uint32_t end = row_begin_[static_cast<std::size_t>(t) + 1];
-  for (std::uint32_t i = row_begin_[static_cast<std::size_t>(t)]; i < end; ++i) {
+  const std::uint32_t w_end = wall_row_begin_[static_cast<std::size_t>(t) + 1];
+  for (std::uint32_t w = wall_row_begin_[static_cast<std::size_t>(t)]; w < w_end; ++w) {
+    const std::uint32_t i = wall_rows_[w];
     const std::uint32_t k0 = list.start[i], k1 = list.start[i + 1];
-    if (k0 == k1) continue;
     const double xi = p.x[i], yi = p.y[i], ri = p.radius[i];
     // Pass 1: which features own a contact with this disk now.
     s.geometry.resize(k1 - k0);

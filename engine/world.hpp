@@ -223,6 +223,9 @@ class World {
   std::unique_ptr<ThreadTeam> team_;
   std::vector<ThreadScratch> scratch_;
   std::vector<std::uint32_t> row_begin_;  // thread t owns particle rows [row_begin_[t], [t+1])
+  // The rows with wall entries, ascending, and where each thread's share of them begins: the
+  // wall pass visits these few hundred rows, not every row of the thread.
+  std::vector<std::uint32_t> wall_rows_, wall_row_begin_;
 
   bool stale_ = true;
   bool rolling_ = false;
