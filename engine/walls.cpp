@@ -7,35 +7,6 @@
 
 namespace shearbox {
 
-FeatureContact closest_on_feature(const std::vector<WallFeature>& all, std::int32_t k, double cx,
-                                  double cy) {
-  const WallFeature& f = all[static_cast<std::size_t>(k)];
-  FeatureContact c;
-  if (f.kind == WallFeature::face) {
-    const double t = ((cx - f.ax) * f.ex + (cy - f.ay) * f.ey) * f.inv_len2;
-    if (t <= 0.0 || t >= 1.0) return c;
-    c.owns = true;
-    c.dx = f.ax + t * f.ex - cx;
-    c.dy = f.ay + t * f.ey - cy;
-    return c;
-  }
-  const double dx = f.ax - cx, dy = f.ay - cy;
-  // Incoming face runs a -> this vertex: the centre must project at t >= 1, i.e. (c - v).e >= 0.
-  if (f.adj[0] >= 0) {
-    const WallFeature& in = all[static_cast<std::size_t>(f.adj[0])];
-    if (-(dx * in.ex + dy * in.ey) < 0.0) return c;
-  }
-  // Outgoing face runs this vertex -> b: the centre must project at t <= 0, i.e. (c - v).e <= 0.
-  if (f.adj[1] >= 0) {
-    const WallFeature& out = all[static_cast<std::size_t>(f.adj[1])];
-    if (-(dx * out.ex + dy * out.ey) > 0.0) return c;
-  }
-  c.owns = true;
-  c.dx = dx;
-  c.dy = dy;
-  return c;
-}
-
 double distance_to_feature(const WallFeature& f, double cx, double cy) {
   double px = f.ax, py = f.ay;
   if (f.kind == WallFeature::face) {

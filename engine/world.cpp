@@ -291,8 +291,7 @@ void World::derive() {
   wall_row_begin_.resize(row_begin_.size());
   for (std::size_t t = 0; t < row_begin_.size(); ++t)
     wall_row_begin_[t] = static_cast<std::uint32_t>(
-        std::lower_bound(wall_rows_.begin(), wall_rows_.end(), row_begin_[t]) -
-        wall_rows_.begin());
+        std::lower_bound(wall_rows_.begin(), wall_rows_.end(), row_begin_[t]) - wall_rows_.begin());
   // The largest number of pair entries in one block of rows, over every thread's blocks.
   std::size_t block_entries = 1;
   for (int t = 0; t < threads; ++t)
@@ -720,10 +719,9 @@ void World::wall_forces(int t) {
     // Pass 1: which features own a contact with this disk now.
     s.geometry.resize(k1 - k0);
     for (std::uint32_t k = k0; k < k1; ++k) {
-      FeatureContact g =
+      const FeatureContact g =
           closest_on_feature(features, static_cast<std::int32_t>(list.other[k]), xi, yi);
-      g.owns = g.owns && g.dx * g.dx + g.dy * g.dy < ri * ri;
-      s.geometry[k - k0] = g;
+      s.geometry[k - k0] = {g.owns && g.dx * g.dx + g.dy * g.dy < ri * ri, g.dx, g.dy};
     }
     // Pass 2: a disk rolling over a tooth tip passes its contact from a face to the vertex and on
     // to the next face within one step: carry the spring over instead of starting from zero.
