@@ -23,41 +23,51 @@ struct Bodies {
   const double* radius;
 };
 
-// The block's contact buffers, indexed by contact (0..n).
-struct Contacts {
-  // In: row (first disk) and other disk; from pass 2: 1/d, overlap, a = sqrt(R* delta),
-  // damping scale sqrt(m* a); R*, the rolling dashpot coefficient over the damping scale and
-  // 1/R*^2 (the last two only with rolling resistance).
-  const std::uint32_t* row;
-  const std::uint32_t* other;
-  const double* inv_d;
-  const double* delta;
-  const double* a;
-  const double* damp;
-  const double* r_star;
-  const double* roll_damp;
-  const double* inv_r_star2;
+// Contacts per block: the block's buffers stay in L1 (docs/BENCHMARKS.md).
+inline constexpr std::uint32_t kBlock = 160;
+// Array lengths in the buffer: kBlock rounded up to whole cache lines, plus a line so that the
+// arrays do not start a multiple of 4 KiB apart (they would share L1 sets).
+inline constexpr std::uint32_t kStride = 168;       // doubles: 1 344 bytes, 21 lines
+inline constexpr std::uint32_t kStrideIndex = 176;  // 32-bit indices: 704 bytes, 11 lines
+
+// The block's contact buffers, indexed by contact (0..n), as one object: every array lies at a
+// fixed offset from one address, so the passes over them hold one pointer, not twenty (with
+// twenty the scalar passes spill them and reload one from the stack per array per contact).
+struct alignas(64) Buffer {
+  // The list entry, row (first disk) and other disk of each touching contact.
+  std::uint32_t entry[kStrideIndex];
+  std::uint32_t row[kStrideIndex];
+  std::uint32_t other[kStrideIndex];
+  // In: squared distance, radius sum, m*, R*, and while rolling the rolling dashpot coefficient
+  // over the damping scale and 1/R*^2. Pass 2 (World::pair_forces) turns the first three into
+  // 1/d, a = sqrt(R* delta) and the damping scale sqrt(m* a), and fills the overlap.
+  double inv_d[kStride];
+  double a[kStride];
+  double damp[kStride];
+  double r_star[kStride];
+  double delta[kStride];
+  double roll_damp[kStride];
+  double inv_r_star2[kStride];
   // In and out: the tangential and rolling springs.
-  double* ft_spring;
-  double* mr_spring;
+  double ft_spring[kStride];
+  double mr_spring[kStride];
   // Out: force on the row's disk (the other gets the opposite), the torques on the row's disk
   // and the other (a_i ft + M_roll and a_j ft - M_roll), fn, max(kn, kt), and the step's
   // dissipation.
-  double* fx;
-  double* fy;
-  double* torque_i;
-  double* torque_j;
-  double* fn;
-  double* k_max;
-  double* d_normal;
-  double* d_tangential;
-  double* d_rolling;
+  double fx[kStride];
+  double fy[kStride];
+  double torque_i[kStride];
+  double torque_j[kStride];
+  double fn[kStride];
+  double k_max[kStride];
+  double d_normal[kStride];
+  double d_tangential[kStride];
+  double d_rolling[kStride];
 };
 
 template <bool Rolling, bool Energy, bool Frictional>
 [[gnu::always_inline]] inline void contact_law(const ContactCoefficients& coefficients, double dt,
-                                               std::uint32_t n, const Bodies& b,
-                                               const Contacts& o) {
+                                               std::uint32_t n, const Bodies& b, Buffer& o) {
   // A copy: through the reference its fields would be reloaded after every store of a double
   // (they might alias), and the loop would not be if-converted, so not vectorised.
   const ContactCoefficients c = coefficients;

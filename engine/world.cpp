@@ -15,29 +15,22 @@
 namespace shearbox {
 
 namespace {
-// Rows per block of the pair pass: its per-block contact buffers stay in L1.
-constexpr std::uint32_t kPairBlockRows = 64;
-// Per-contact arrays of the pair pass's block buffers (World::pair_forces).
-constexpr std::size_t kTouchArrays = 18;
 
-// Pass 2 of the pair pass over the touching entries of a block. In: d2 the squared distance,
-// a the radius sum, damp m*, r_star R*. Out: d2 becomes 1 / distance, delta the overlap, a the
-// contact half-width sqrt(R* delta), damp the damping scale sqrt(m* a). Three dependent roots
-// and a division per contact; over contiguous arrays with independent iterations the loop is
-// vectorised, so their latencies overlap. Roots and quotients are correctly rounded in every
-// lane width, so results do not depend on the SIMD level it runs at.
-[[gnu::always_inline]] inline void contact_roots(std::uint32_t n, double* __restrict d2,
-                                                 double* __restrict delta, double* __restrict a,
-                                                 double* __restrict damp,
-                                                 const double* __restrict r_star) {
+// Pass 2 of the pair pass over the touching entries of a block. In: inv_d the squared
+// distance, a the radius sum, damp m*, r_star R*. Out: inv_d becomes 1 / distance, delta the
+// overlap, a the contact half-width sqrt(R* delta), damp the damping scale sqrt(m* a). Three
+// dependent roots and a division per contact; over contiguous arrays with independent iterations
+// the loop is vectorised, so their latencies overlap. Roots and quotients are correctly rounded in
+// every lane width, so results do not depend on the SIMD level it runs at.
+[[gnu::always_inline]] inline void contact_roots(std::uint32_t n, pair_block::Buffer& o) {
   for (std::uint32_t q = 0; q < n; ++q) {
-    const double dist = std::sqrt(d2[q]);
-    const double overlap = a[q] - dist;
-    const double half_width = std::sqrt(r_star[q] * overlap);
-    d2[q] = 1.0 / dist;
-    delta[q] = overlap;
-    a[q] = half_width;
-    damp[q] = std::sqrt(damp[q] * half_width);
+    const double dist = std::sqrt(o.inv_d[q]);
+    const double overlap = o.a[q] - dist;
+    const double half_width = std::sqrt(o.r_star[q] * overlap);
+    o.inv_d[q] = 1.0 / dist;
+    o.delta[q] = overlap;
+    o.a[q] = half_width;
+    o.damp[q] = std::sqrt(o.damp[q] * half_width);
   }
 }
 // The integration pass over rows [begin, end) (World::integrate_rows).
@@ -132,12 +125,8 @@ struct alignas(64) World::ThreadScratch {
   };
   std::vector<BodyLoad> body;
   std::vector<FeatureContact> geometry;  // wall entries of one particle row
-  // The touching pair entries of one block of rows (pair_forces): entry, row and other disk in
-  // touch_index, kTouchArrays per-contact arrays in touch (pair_forces names them), each
-  // touch_block long: the largest block's entries, set at each list build.
-  std::size_t touch_block = 0;
-  std::vector<std::uint32_t> touch_index;
-  std::vector<double> touch;
+  // The touching pair entries of one block (pair_forces).
+  std::unique_ptr<pair_block::Buffer> touch = std::make_unique<pair_block::Buffer>();
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
   std::int64_t pair_contacts = 0, wall_contacts = 0;
   double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
@@ -292,15 +281,6 @@ void World::derive() {
   for (std::size_t t = 0; t < row_begin_.size(); ++t)
     wall_row_begin_[t] = static_cast<std::uint32_t>(
         std::lower_bound(wall_rows_.begin(), wall_rows_.end(), row_begin_[t]) - wall_rows_.begin());
-  // The largest number of pair entries in one block of rows, over every thread's blocks.
-  std::size_t block_entries = 1;
-  for (int t = 0; t < threads; ++t)
-    for (std::uint32_t b = row_begin_[static_cast<std::size_t>(t)];
-         b < row_begin_[static_cast<std::size_t>(t) + 1]; b += kPairBlockRows) {
-      const std::uint32_t e =
-          std::min(row_begin_[static_cast<std::size_t>(t) + 1], b + kPairBlockRows);
-      block_entries = std::max<std::size_t>(block_entries, pairs_.start[e] - pairs_.start[b]);
-    }
   for (std::size_t t = 0; t < scratch_.size(); ++t) {
     ThreadScratch& s = scratch_[t];
     // The spill buffer (World::forces) and how far into later threads' rows it reaches.
@@ -313,9 +293,6 @@ void World::derive() {
     s.fy.assign(spills ? n : 0, 0.0);
     s.torque.assign(spills ? n : 0, 0.0);
     s.body.assign(walls_.bodies().size(), {});
-    s.touch_block = block_entries;
-    s.touch_index.resize(3 * block_entries);
-    s.touch.resize(kTouchArrays * block_entries);
   }
   if (dt_ == 0.0)
     dt_ = config_.time_step.fixed > 0.0 ? config_.time_step.fixed
@@ -552,66 +529,33 @@ void World::pair_forces(int t) {
   const double* const inv_r_star2 = pair_inv_r_star2_.data();
   double* const ft = pairs_.ft.data();
   double* const mr = pairs_.mr.data();
-  // Contacts of the current block of rows (ThreadScratch::touch_*).
-  const std::size_t block = s.touch_block;
-  std::uint32_t* __restrict const ck = s.touch_index.data();
-  std::uint32_t* __restrict const ci = ck + block;
-  std::uint32_t* __restrict const cj = ci + block;
-  // Each per-contact array is the next slot of `touch` (kTouchArrays of them).
-  double* next_slot = s.touch.data();
-  auto slot = [&] {
-    double* const a = next_slot;
-    next_slot += block;
-    return a;
-  };
-  double* __restrict const cd = slot();     // squared distance, then 1 / distance
-  double* __restrict const ca = slot();     // radius sum, then a = sqrt(R* delta)
-  double* __restrict const cdamp = slot();  // m*, then sqrt(m* a)
-  double* __restrict const cr = slot();
-  double* __restrict const cdelta = slot();
-  double* __restrict const cft = slot();
-  double* __restrict const croll = slot();
-  double* __restrict const cir2 = slot();
-  double* __restrict const cmr = slot();
-  const pair_block::Contacts o{.row = ci,
-                               .other = cj,
-                               .inv_d = cd,
-                               .delta = cdelta,
-                               .a = ca,
-                               .damp = cdamp,
-                               .r_star = cr,
-                               .roll_damp = croll,
-                               .inv_r_star2 = cir2,
-                               .ft_spring = cft,
-                               .mr_spring = cmr,
-                               .fx = slot(),
-                               .fy = slot(),
-                               .torque_i = slot(),
-                               .torque_j = slot(),
-                               .fn = slot(),
-                               .k_max = slot(),
-                               .d_normal = slot(),
-                               .d_tangential = slot(),
-                               .d_rolling = slot()};
-  assert(next_slot == s.touch.data() + kTouchArrays * block);  // every slot named, none more
+  // Restrict: the buffer never overlaps the particles' or the list's arrays.
+  pair_block::Buffer& __restrict o = *s.touch;
   const ContactCoefficients c = pair_coef_;
   const double dt = dt_;
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
   double d_normal = 0.0, d_tangential = 0.0, d_rolling = 0.0;
   std::int64_t contacts = 0;
 
-  // Rows go in blocks of passes over contiguous per-contact buffers. The law needs three
-  // dependent square roots and a division per contact, and in one long scalar loop their
-  // latencies serialise the contacts; split into passes whose iterations are independent, the
-  // roots (pass 2) and the law (pass 3a) are vectorised, and only the sums stay scalar (3b).
+  // The entries go in blocks of passes over the block buffer. The law needs three dependent
+  // square roots and a division per contact, and in one long scalar loop their latencies
+  // serialise the contacts; split into passes whose iterations are independent, the roots
+  // (pass 2) and the law (pass 3a) are vectorised, and only the sums stay scalar (3b). A block
+  // is kBlock entries whatever rows they belong to: a row may continue in the next block, and
+  // the sums' running row (i, fxi, fyi, tqi) carries over, so the results do not depend on it.
   const std::uint32_t row_end = row_begin_[static_cast<std::size_t>(t) + 1];
-  for (std::uint32_t row0 = row_begin_[static_cast<std::size_t>(t)]; row0 < row_end;) {
-    const std::uint32_t row1 = std::min(row_end, row0 + kPairBlockRows);
-    // Pass 1: which entries touch.
+  std::uint32_t row = row_begin_[static_cast<std::size_t>(t)];  // pass 1's next row
+  std::uint32_t i = row;                                        // the sums' running row
+  double fxi = 0.0, fyi = 0.0, tqi = 0.0;
+  const std::uint32_t e_end = start[row_end];
+  for (std::uint32_t e0 = start[row]; e0 < e_end;) {
+    const std::uint32_t e1 = std::min(e_end, e0 + pair_block::kBlock);
+    // Pass 1: which entries of [e0, e1) touch.
     std::uint32_t n = 0;
-    for (std::uint32_t i = row0; i < row1; ++i) {
-      const double xi = x[i], yi = y[i], ri = r[i];
-      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+    for (; row < row_end && start[row] < e1; ++row) {
+      const double xi = x[row], yi = y[row], ri = r[row];
+      const std::uint32_t k1 = std::min(start[row + 1], e1);
+      for (std::uint32_t k = std::max(start[row], e0); k < k1; ++k) {
         const std::uint32_t j = other[k];
         const double dx = x[j] - xi, dy = y[j] - yi, rs = ri + r[j];
         const double d2 = dx * dx + dy * dy;
@@ -620,46 +564,45 @@ void World::pair_forces(int t) {
           if constexpr (Rolling) mr[k] = 0.0;
           continue;
         }
-        ck[n] = k;
-        ci[n] = i;
-        cj[n] = j;
-        cd[n] = d2;
-        ca[n] = rs;
+        o.entry[n] = k;
+        o.row[n] = row;
+        o.other[n] = j;
+        o.inv_d[n] = d2;
+        o.a[n] = rs;
         ++n;
       }
+      if (start[row + 1] > e1) break;  // the row goes on in the next block
     }
     // The touching entries' constants and springs, in a loop of their own: inside pass 1 the
     // extra arrays would not fit in the registers.
     for (std::uint32_t q = 0; q < n; ++q) {
-      const std::uint32_t k = ck[q];
-      cr[q] = r_star[k];
-      cdamp[q] = m_star[k];
-      cft[q] = ft[k];
+      const std::uint32_t k = o.entry[q];
+      o.r_star[q] = r_star[k];
+      o.damp[q] = m_star[k];
+      o.ft_spring[q] = ft[k];
       if constexpr (Rolling) {
-        croll[q] = roll_damp[k];
-        cmr[q] = mr[k];
-        if constexpr (Energy) cir2[q] = inv_r_star2[k];
+        o.roll_damp[q] = roll_damp[k];
+        o.mr_spring[q] = mr[k];
+        if constexpr (Energy) o.inv_r_star2[q] = inv_r_star2[k];
       }
     }
     // Pass 2: 1 / distance, overlap, contact half-width a, damping scale. Pass 3a: the law,
     // contact by contact (engine/pair_block.hpp). Both vectorised, at the world's SIMD level.
     simd::at_simd_level(simd_, [&] {
-      contact_roots(n, cd, cdelta, ca, cdamp, cr);
+      contact_roots(n, o);
       pair_block::contact_law<Rolling, Energy, Frictional>(c, dt, n, bodies, o);
     });
-    // Pass 3b: the sums, in row order as one loop would give them (results do not depend on
-    // the block size), and the springs back to the list.
-    std::uint32_t i = row0;
-    double fxi = 0.0, fyi = 0.0, tqi = 0.0;
+    // Pass 3b: the sums, in row order as one loop would give them, and the springs back to
+    // the list.
     for (std::uint32_t q = 0; q < n; ++q) {
-      if (ci[q] != i) {
+      if (o.row[q] != i) {
         fx[i] += fxi;
         fy[i] += fyi;
         tq[i] += tqi;
         fxi = fyi = tqi = 0.0;
-        i = ci[q];
+        i = o.row[q];
       }
-      const std::uint32_t j = cj[q], k = ck[q];
+      const std::uint32_t j = o.other[q], k = o.entry[q];
       const double fxk = o.fx[q], fyk = o.fy[q];
       const bool own = j < own_end;  // always with one thread
       fxi += fxk;
@@ -668,24 +611,26 @@ void World::pair_forces(int t) {
       (own ? fy : spill_fy)[j] -= fyk;
       tqi += o.torque_i[q];
       (own ? tq : spill_tq)[j] += o.torque_j[q];
-      ft[k] = cft[q];
+      ft[k] = o.ft_spring[q];
       if constexpr (Energy) {
         d_normal += o.d_normal[q];
         d_tangential += o.d_tangential[q];
       }
       if constexpr (Rolling) {
-        mr[k] = cmr[q];
+        mr[k] = o.mr_spring[q];
         if constexpr (Energy) d_rolling += o.d_rolling[q];
       }
       k_max = std::max(k_max, o.k_max[q]);
-      overlap_max = std::max(overlap_max, cdelta[q] * inv_r_min[k]);
+      overlap_max = std::max(overlap_max, o.delta[q] * inv_r_min[k]);
       fn_sum += o.fn[q];
     }
+    contacts += n;
+    e0 = e1;
+  }
+  if (i < row_end) {  // a thread may have no rows
     fx[i] += fxi;
     fy[i] += fyi;
     tq[i] += tqi;
-    contacts += n;
-    row0 = row1;
   }
   s.k_max = std::max(s.k_max, k_max);
   s.overlap_max = std::max(s.overlap_max, overlap_max);
