@@ -544,34 +544,40 @@ void World::pair_forces(int t) {
   // is kBlock entries whatever rows they belong to: a row may continue in the next block, and
   // the sums' running row (i, fxi, fyi, tqi) carries over, so the results do not depend on it.
   const std::uint32_t row_end = row_begin_[static_cast<std::size_t>(t) + 1];
-  std::uint32_t row = row_begin_[static_cast<std::size_t>(t)];  // pass 1's next row
-  std::uint32_t i = row;                                        // the sums' running row
+  if (row_begin_[static_cast<std::size_t>(t)] == row_end) return;  // a thread may have no rows
+  // Pass 1's row: the entries [start[row], row_next) are its, xi, yi, ri its centre and radius.
+  std::uint32_t row = row_begin_[static_cast<std::size_t>(t)];
+  std::uint32_t row_next = start[row + 1];
+  double xi = x[row], yi = y[row], ri = r[row];
+  std::uint32_t i = row;  // the sums' running row
   double fxi = 0.0, fyi = 0.0, tqi = 0.0;
   const std::uint32_t e_end = start[row_end];
   for (std::uint32_t e0 = start[row]; e0 < e_end;) {
     const std::uint32_t e1 = std::min(e_end, e0 + pair_block::kBlock);
     // Pass 1: which entries of [e0, e1) touch.
     std::uint32_t n = 0;
-    for (; row < row_end && start[row] < e1; ++row) {
-      const double xi = x[row], yi = y[row], ri = r[row];
-      const std::uint32_t k1 = std::min(start[row + 1], e1);
-      for (std::uint32_t k = std::max(start[row], e0); k < k1; ++k) {
-        const std::uint32_t j = other[k];
-        const double dx = x[j] - xi, dy = y[j] - yi, rs = ri + r[j];
-        const double d2 = dx * dx + dy * dy;
-        if (d2 >= rs * rs) {  // apart: the history ends with the contact (physics.md §2.1)
-          ft[k] = 0.0;
-          if constexpr (Rolling) mr[k] = 0.0;
-          continue;
-        }
-        o.entry[n] = k;
-        o.row[n] = row;
-        o.other[n] = j;
-        o.inv_d[n] = d2;
-        o.a[n] = rs;
-        ++n;
+    for (std::uint32_t k = e0; k < e1; ++k) {
+      while (k == row_next) {  // on to the next row with entries
+        ++row;
+        row_next = start[row + 1];
+        xi = x[row];
+        yi = y[row];
+        ri = r[row];
       }
-      if (start[row + 1] > e1) break;  // the row goes on in the next block
+      const std::uint32_t j = other[k];
+      const double dx = x[j] - xi, dy = y[j] - yi, rs = ri + r[j];
+      const double d2 = dx * dx + dy * dy;
+      if (d2 >= rs * rs) {  // apart: the history ends with the contact (physics.md §2.1)
+        ft[k] = 0.0;
+        if constexpr (Rolling) mr[k] = 0.0;
+        continue;
+      }
+      o.entry[n] = k;
+      o.row[n] = row;
+      o.other[n] = j;
+      o.inv_d[n] = d2;
+      o.a[n] = rs;
+      ++n;
     }
     // The touching entries' constants and springs, in a loop of their own: inside pass 1 the
     // extra arrays would not fit in the registers.
@@ -627,11 +633,9 @@ void World::pair_forces(int t) {
     contacts += n;
     e0 = e1;
   }
-  if (i < row_end) {  // a thread may have no rows
-    fx[i] += fxi;
-    fy[i] += fyi;
-    tq[i] += tqi;
-  }
+  fx[i] += fxi;
+  fy[i] += fyi;
+  tq[i] += tqi;
   s.k_max = std::max(s.k_max, k_max);
   s.overlap_max = std::max(s.overlap_max, overlap_max);
   s.pair_contacts += contacts;
