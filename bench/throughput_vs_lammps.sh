@@ -4,6 +4,13 @@
 #
 #   bench/throughput_vs_lammps.sh BUILD_DIR SCRATCH [REPS]
 #   SIZES="10000" bench/throughput_vs_lammps.sh ...   (a subset of the sizes)
+#   CONCURRENT=1 bench/throughput_vs_lammps.sh ...    (1-thread rows: both programs at once)
+#
+# With CONCURRENT=1 the 1-thread rows run the two programs at the same time, shearbox pinned to
+# CPU 0 and LAMMPS to CPU 1 (taskset), shearbox three times in a row (the median of the three)
+# so that it runs through LAMMPS's timed run. Back to back, a pair straddles the shared machine's slow and fast phases
+# (one program's rate moves ±10–25 % between runs); side by side both see the same phase. They
+# share the L3 cache and memory bandwidth, which slows both a little.
 #
 # LAMMPS: the peer input set of ../shared/bench/lammps (gran/hertz/history, 2D, mu 0.5, the same
 # diameters, stiffness and step), copied to SCRATCH. Its 10 000-disk packing is prepared by its
@@ -44,14 +51,27 @@ lammps_rate() {  # lammps_rate N NP STEPS -> particle-steps/s of the timed run
   local n=$1 np=$2 steps=$3 dir=lammps-$1 cmd=lmp log
   log=log.shear.np$np
   [ "$np" = 2 ] && cmd="$MPIRUN lmp"
+  if [ -n "${PIN:-}" ]; then cmd="taskset -c $PIN $cmd"; log=$log.pinned; fi
   (cd "$dir" && $cmd -in in.shear -var pstyle hh -var nsteps "$steps" -var skin 7.0e-5 \
      -var newt on -var ndump 0 -log "$log" > /dev/null 2>&1)
   awk -v s="$steps" '/^TIMED_RUN_BEGIN/{on=1} /^TIMED_RUN_END/{on=0}
        on && /^Loop time of/{t+=$4; n=$(NF-1)} END{printf "%.4g", n*s/t}' "$dir/$log"
 }
 ours_rate() {  # ours_rate N THREADS STEPS
-  "$BUILD/bench/engine_throughput" --particles "$1" --threads "$2" --steps "$3" 2>/dev/null |
+  ${PIN:+taskset -c "$PIN"} "$BUILD/bench/engine_throughput" --particles "$1" --threads "$2" \
+    --steps "$3" 2>/dev/null |
     awk -F= '/particle_steps_per_s/{print $2}'
+}
+side_by_side() {  # side_by_side N STEPS -> "ours lammps", one thread and one rank, at once
+  local n=$1 steps=$2 a b
+  (PIN=1 lammps_rate "$n" 1 "$steps" > side.lammps) &
+  local pid=$!
+  # Three runs of ours, which takes about a third of LAMMPS's time (one run 3x as long would
+  # shear past the end of the box); its rate is their median.
+  a=$(for k in 1 2 3; do PIN=0 ours_rate "$n" 1 "$steps"; done | sort -g | sed -n 2p)
+  wait "$pid"
+  b=$(cat side.lammps)
+  echo "$a $b"
 }
 
 echo "size threads rep shearbox lammps ratio"
@@ -60,8 +80,12 @@ for n in ${SIZES:-1000 4000 10000 40000}; do
   for t in 1 2; do
     for r in $(seq 1 "$REPS"); do
       s=$(( t == 1 ? steps : 2 * steps ))
-      a=$(ours_rate "$n" "$t" "$s")
-      b=$(lammps_rate "$n" "$t" "$s")
+      if [ "$t" = 1 ] && [ "${CONCURRENT:-0}" = 1 ]; then
+        read -r a b < <(side_by_side "$n" "$s")
+      else
+        a=$(ours_rate "$n" "$t" "$s")
+        b=$(lammps_rate "$n" "$t" "$s")
+      fi
       echo "$n $t $r $a $b $(python3 -c "print('%.2f' % ($a / $b))")"
     done
   done
