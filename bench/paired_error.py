@@ -10,6 +10,7 @@ specimen; over several seeds its mean is the systematic error and its spread say
 trajectories part (a granular shear is chaotic: two settings never follow one path).
 
     bench/paired_error.py build/shearbox OUT [--seeds 5] [--jobs 2] [--report-only]
+        [--extend 10 --extend-presets D --extend-variants default]
 
 Writes OUT/paired.md and OUT/paired.csv. Resumable: a case whose result.json exists is not run
 again. Standard library only.
@@ -42,11 +43,16 @@ VARIANTS = {
 }
 
 
-def cases(out_dir, seeds):
+def cases(out_dir, seeds, extend=0, extend_presets=(), extend_variants=()):
+    """Every setting on seeds 1..seeds; on seeds seeds+1..extend only extend_variants (and the
+    reference) of extend_presets: more pairs where a bound is close to its limit."""
     cache = ["--specimen-cache", os.path.join(out_dir, "specimens")]
     groups = {"default": [], "variant": [], "reference": []}
-    for seed in range(1, seeds + 1):
+    for seed in range(1, max(seeds, extend) + 1):
         for preset in ("D", "I"):
+            if seed > seeds and preset not in extend_presets:
+                continue
+            wanted = VARIANTS if seed <= seeds else {v: VARIANTS[v] for v in extend_variants}
             def case(variant, over):
                 s = dict(STUDY_BOX)
                 s.update(BASE)
@@ -54,8 +60,9 @@ def cases(out_dir, seeds):
                 s["seed"] = seed
                 return {"name": f"pair-{preset}-s{seed}-{variant}", "preset": preset,
                         "seed": seed, "variant": variant, "set": s, "args": cache}
+            # The default always: it consolidates the specimen the others restore.
             groups["default"].append(case("default", {}))
-            groups["variant"] += [case(v, o) for v, o in VARIANTS.items() if v != "default"]
+            groups["variant"] += [case(v, o) for v, o in wanted.items() if v != "default"]
             groups["reference"].append(case("reference", REFERENCE_SHEAR))
     # The defaults first (each consolidates the specimen the others restore), the expensive
     # references last, D and I alternating per seed, so that a partial run still pairs.
@@ -251,11 +258,16 @@ def main():
     a.add_argument("binary")
     a.add_argument("out")
     a.add_argument("--seeds", type=int, default=5)
+    a.add_argument("--extend", type=int, default=0,
+                   help="run seeds up to this for --extend-presets/--extend-variants only")
+    a.add_argument("--extend-presets", default="D")
+    a.add_argument("--extend-variants", default="default")
     a.add_argument("--jobs", type=int, default=2)
     a.add_argument("--report-only", action="store_true")
     o = a.parse_args()
     os.makedirs(o.out, exist_ok=True)
-    all_cases = cases(o.out, o.seeds)
+    all_cases = cases(o.out, o.seeds, o.extend, o.extend_presets.split(","),
+                      [v for v in o.extend_variants.split(",") if v])
     if not o.report_only:
         with ThreadPoolExecutor(o.jobs) as pool:
             list(pool.map(lambda c: run_case(o.binary, o.out, c), all_cases))

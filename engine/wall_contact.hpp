@@ -22,27 +22,35 @@ struct WallContactFrame {
 // g: the feature's closest point relative to the disk's centre, owned and within the radius.
 // The wall's velocity at the contact point includes its rotation (physics.md §2.2); R* = r and
 // m* = m against a rigid wall.
-inline WallContactFrame wall_contact_frame(const WallBody& body, const FeatureContact& g, double xi,
-                                           double yi, double vxi, double vyi, double wi, double ri,
-                                           double mi) {
+// The body's pose and motion as plain numbers: px, py its reference point, vx, vy, w its
+// velocity and spin (the force pass gathers them per contact from small arrays).
+inline WallContactFrame wall_contact_frame(double px, double py, double bvx, double bvy, double bw,
+                                           double gdx, double gdy, double xi, double yi, double vxi,
+                                           double vyi, double wi, double ri, double mi) {
   WallContactFrame w;
-  const double dist = std::sqrt(g.dx * g.dx + g.dy * g.dy);
-  w.nx = g.dx / dist;
-  w.ny = g.dy / dist;
+  const double dist = std::sqrt(gdx * gdx + gdy * gdy);
+  w.nx = gdx / dist;
+  w.ny = gdy / dist;
   w.delta = ri - dist;
   w.ai = ri - 0.5 * w.delta;
   w.cx = xi + w.ai * w.nx;
   w.cy = yi + w.ai * w.ny;
-  w.rx = w.cx - body.position.x;
-  w.ry = w.cy - body.position.y;
-  const double dvx = body.velocity.x - body.omega * w.ry - vxi;
-  const double dvy = body.velocity.y + body.omega * w.rx - vyi;
+  w.rx = w.cx - px;
+  w.ry = w.cy - py;
+  const double dvx = bvx - bw * w.ry - vxi;
+  const double dvy = bvy + bw * w.rx - vyi;
   w.kin.delta = w.delta;
   w.kin.r_star = ri;
   w.kin.m_star = mi;
   w.kin.vn = dvx * w.nx + dvy * w.ny;
   w.kin.vt = -dvx * w.ny + dvy * w.nx - wi * w.ai;
   return w;
+}
+inline WallContactFrame wall_contact_frame(const WallBody& body, const FeatureContact& g, double xi,
+                                           double yi, double vxi, double vyi, double wi, double ri,
+                                           double mi) {
+  return wall_contact_frame(body.position.x, body.position.y, body.velocity.x, body.velocity.y,
+                            body.omega, g.dx, g.dy, xi, yi, vxi, vyi, wi, ri, mi);
 }
 
 }  // namespace shearbox

@@ -10,6 +10,7 @@
 #include "errors.hpp"
 #include "pair_block.hpp"
 #include "simd_dispatch.hpp"
+#include "wall_block.hpp"
 #include "wall_contact.hpp"
 
 namespace shearbox {
@@ -125,6 +126,7 @@ struct alignas(64) World::ThreadScratch {
   };
   std::vector<BodyLoad> body;
   std::vector<FeatureContact> geometry;  // wall entries of one particle row
+  wall_block::Buffer wall_touch;         // the owned wall contacts of its rows (wall_forces)
   // The touching pair entries of one block (pair_forces).
   std::unique_ptr<pair_block::Buffer> touch = std::make_unique<pair_block::Buffer>();
   double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
@@ -293,6 +295,7 @@ void World::derive() {
     s.fy.assign(spills ? n : 0, 0.0);
     s.torque.assign(spills ? n : 0, 0.0);
     s.body.assign(walls_.bodies().size(), {});
+    s.wall_touch.resize(wall_pairs_.start[own_end] - wall_pairs_.start[row_begin_[t]]);
   }
   if (dt_ == 0.0)
     dt_ = config_.time_step.fixed > 0.0 ? config_.time_step.fixed
@@ -659,6 +662,20 @@ void World::wall_forces(int t) {
   ContactList& list = wall_pairs_;
   const ContactCoefficients c = wall_coef_;
   const double dt = dt_;
+  wall_block::Buffer& o = s.wall_touch;
+  o.px.resize(bodies.size());
+  o.py.resize(bodies.size());
+  o.vx.resize(bodies.size());
+  o.vy.resize(bodies.size());
+  o.omega.resize(bodies.size());
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    o.px[b] = bodies[b].position.x;
+    o.py[b] = bodies[b].position.y;
+    o.vx[b] = bodies[b].velocity.x;
+    o.vy[b] = bodies[b].velocity.y;
+    o.omega[b] = bodies[b].omega;
+  }
+  std::uint32_t n = 0;  // owned contacts so far
 
   const std::uint32_t w_end = wall_row_begin_[static_cast<std::size_t>(t) + 1];
   for (std::uint32_t w = wall_row_begin_[static_cast<std::size_t>(t)]; w < w_end; ++w) {
@@ -688,7 +705,7 @@ void World::wall_forces(int t) {
         break;
       }
     }
-    // Pass 3: forces.
+    // Pass 3a: the owned entries to the contact buffer, in row order.
     for (std::uint32_t k = k0; k < k1; ++k) {
       const FeatureContact& g = s.geometry[k - k0];
       if (!g.owns) {
@@ -698,42 +715,46 @@ void World::wall_forces(int t) {
         continue;
       }
       list.touching[k] = 1;
-      const std::int32_t b = features[list.other[k]].body;
-      const WallBody& body = bodies[static_cast<std::size_t>(b)];
-      const auto [nx, ny, delta, ai, cx, cy, rx, ry, kin] =
-          wall_contact_frame(body, g, xi, yi, p.vx[i], p.vy[i], p.omega[i], ri, p.mass[i]);
-      const double s_old = list.ft[k];
-      const ContactForce f = hertz_mindlin<Frictional>(c, kin, dt, list.ft[k]);
-      if constexpr (Energy) {
-        s.d_normal += normal_dissipation((2.0 / 3.0) * f.kn * delta, f.fn, kin.vn, dt);
-        s.d_tangential += tangential_dissipation(f.ft, kin.vt, s_old, list.ft[k], f.kt, dt);
-      }
-      const double fxk = -f.fn * nx - f.ft * ny, fyk = -f.fn * ny + f.ft * nx;
-      double mroll = 0.0;
-      if constexpr (Rolling) {
-        const double i_roll = 1.5 * p.mass[i] * ri * ri;
-        const double m_old = list.mr[k];
-        mroll = rolling_moment(c, ri, f.kt, f.fn, i_roll, p.omega[i] - body.omega, dt, list.mr[k]);
-        if constexpr (Energy)
-          s.d_rolling += rolling_dissipation(mroll, p.omega[i] - body.omega, m_old, list.mr[k],
-                                             f.kt * ri * ri, dt);
-      }
-      fx[i] += fxk;
-      fy[i] += fyk;
-      tq[i] += ai * f.ft + mroll;
-      ThreadScratch::BodyLoad& load = s.body[static_cast<std::size_t>(b)];
-      load.fx -= fxk;
-      load.fy -= fyk;
-      load.moment += -(rx * fyk - ry * fxk) - mroll;
-      load.stiffness += f.kn;
-      load.damping += f.cn;
-      ++load.contacts;
-      s.k_max = std::max(s.k_max, std::max(f.kn, f.kt));
-      s.overlap_max = std::max(s.overlap_max, delta / ri);
-      s.fn_sum += f.fn;
-      ++s.wall_contacts;
+      o.entry[n] = k;
+      o.row[n] = i;
+      o.body[n] = static_cast<std::uint32_t>(features[list.other[k]].body);
+      o.dx[n] = g.dx;
+      o.dy[n] = g.dy;
+      ++n;
     }
   }
+  // Pass 3b: frame and law per contact, independent iterations, vectorised like the pair law;
+  // pass 3c: the sums into the disks and the bodies in row order, as one loop would take them.
+  const wall_block::Disks disks{p.x.data(),     p.y.data(),      p.vx.data(),  p.vy.data(),
+                                p.omega.data(), p.radius.data(), p.mass.data()};
+  simd::at_simd_level(simd_, [&] {
+    wall_block::wall_law<Rolling, Energy, Frictional>(c, dt, n, disks, list.ft.data(),
+                                                      list.mr.data(), o);
+  });
+  for (std::uint32_t q = 0; q < n; ++q) {
+    const std::uint32_t i = o.row[q], k = o.entry[q];
+    fx[i] += o.fx[q];
+    fy[i] += o.fy[q];
+    tq[i] += o.torque[q];
+    ThreadScratch::BodyLoad& load = s.body[o.body[q]];
+    load.fx -= o.fx[q];
+    load.fy -= o.fy[q];
+    load.moment += o.moment[q];
+    load.stiffness += o.kn[q];
+    load.damping += o.cn[q];
+    ++load.contacts;
+    s.k_max = std::max(s.k_max, o.k_max[q]);
+    s.overlap_max = std::max(s.overlap_max, o.overlap[q]);
+    s.fn_sum += o.fn[q];
+    list.ft[k] = o.ft[q];
+    if constexpr (Rolling) list.mr[k] = o.mr[q];
+    if constexpr (Energy) {
+      s.d_normal += o.d_normal[q];
+      s.d_tangential += o.d_tangential[q];
+      if constexpr (Rolling) s.d_rolling += o.d_rolling[q];
+    }
+  }
+  s.wall_contacts += n;
 }
 
 void World::gather_spills(int t) {
