@@ -1,9 +1,10 @@
-// The contact law over the touching pairs of one block of rows of the pair list (pass 3a of
-// World::pair_forces): per contact, from the gathered positions and velocities and the block's
-// contact buffers, the force, torques, rolling moment, updated spring histories and energy
-// terms, each into a contiguous array. Nothing is accumulated here: the caller adds the results
-// to the bodies in row order afterwards (pass 3b), so the iterations are independent and the loop
-// is vectorised; the sums are taken in the order one scalar loop would take them.
+// The contact law over the touching pairs of one block of kBlock pair-list entries (pass 3a of
+// World::pair_forces; a row may continue in the next block): per contact, from the gathered
+// positions and velocities and the block's contact buffers, the force, torques, rolling moment,
+// updated spring histories and energy terms, each into a contiguous array. Nothing is
+// accumulated here: the caller adds the results to the bodies in row order afterwards (pass 3b),
+// so the iterations are independent and the loop is vectorised; the sums are taken in the order
+// one scalar loop would take them.
 #pragma once
 
 #include <algorithm>

@@ -19,11 +19,11 @@ struct WallContactFrame {
   ContactKinematics kin;
 };
 
-// g: the feature's closest point relative to the disk's centre, owned and within the radius.
-// The wall's velocity at the contact point includes its rotation (physics.md §2.2); R* = r and
-// m* = m against a rigid wall.
-// The body's pose and motion as plain numbers: px, py its reference point, vx, vy, w its
-// velocity and spin (the force pass gathers them per contact from small arrays).
+// (gdx, gdy): the feature's closest point relative to the disk's centre, owned and within the
+// radius. The wall's velocity at the contact point includes its rotation (physics.md §2.2);
+// R* = r and m* = m against a rigid wall. The body's pose and motion come as plain numbers (px,
+// py its reference point, bvx, bvy, bw its velocity and spin) so that the wall law can gather
+// them per contact from small arrays; the overload below takes the body and the feature.
 inline WallContactFrame wall_contact_frame(double px, double py, double bvx, double bvy, double bw,
                                            double gdx, double gdy, double xi, double yi, double vxi,
                                            double vyi, double wi, double ri, double mi) {

@@ -1,7 +1,6 @@
 #include "world.hpp"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <limits>
 #include <string>
