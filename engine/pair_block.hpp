@@ -11,18 +11,9 @@
 #include <cstdint>
 
 #include "contact_law.hpp"
+#include "particles.hpp"
 
 namespace shearbox::pair_block {
-
-// Body arrays, indexed by particle.
-struct Bodies {
-  const double* x;
-  const double* y;
-  const double* vx;
-  const double* vy;
-  const double* omega;
-  const double* radius;
-};
 
 // Contacts per block: the block's buffers stay in L1 (docs/BENCHMARKS.md).
 inline constexpr std::uint32_t kBlock = 160;
@@ -68,7 +59,7 @@ struct alignas(64) Buffer {
 
 template <bool Rolling, bool Energy, bool Frictional>
 [[gnu::always_inline]] inline void contact_law(const ContactCoefficients& coefficients, double dt,
-                                               std::uint32_t n, const Bodies& b, Buffer& o) {
+                                               std::uint32_t n, const DiskArrays& b, Buffer& o) {
   // A copy: through the reference its fields would be reloaded after every store of a double
   // (they might alias), and the loop would not be if-converted, so not vectorised.
   const ContactCoefficients c = coefficients;

@@ -10,6 +10,18 @@
 
 namespace shearbox {
 
+// Read-only views of the disks' arrays that the vectorised contact laws gather from, indexed by
+// particle (engine/pair_block.hpp, engine/wall_block.hpp).
+struct DiskArrays {
+  const double* x;
+  const double* y;
+  const double* vx;
+  const double* vy;
+  const double* omega;
+  const double* radius;
+  const double* mass;
+};
+
 struct Particles {
   // State (unit: m, m/s, rad, rad/s).
   std::vector<double> x, y, vx, vy, theta, omega;
@@ -31,6 +43,9 @@ struct Particles {
   void fix(std::size_t i);
   void enable_applied_loads();
   void reserve(std::size_t n);
+  DiskArrays arrays() const {
+    return {x.data(), y.data(), vx.data(), vy.data(), omega.data(), radius.data(), mass.data()};
+  }
 };
 
 }  // namespace shearbox

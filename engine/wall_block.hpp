@@ -12,20 +12,10 @@
 #include <vector>
 
 #include "contact_law.hpp"
+#include "particles.hpp"
 #include "wall_contact.hpp"
 
 namespace shearbox::wall_block {
-
-// Disk arrays, indexed by particle.
-struct Disks {
-  const double* x;
-  const double* y;
-  const double* vx;
-  const double* vy;
-  const double* omega;
-  const double* radius;
-  const double* mass;
-};
 
 // The owned wall contacts of a thread's rows, in row order, and the wall bodies' state.
 struct Buffer {
@@ -50,7 +40,7 @@ struct Buffer {
 
 template <bool Rolling, bool Energy, bool Frictional>
 [[gnu::always_inline]] inline void wall_law(const ContactCoefficients& coefficients, double dt,
-                                            std::uint32_t n, const Disks& d,
+                                            std::uint32_t n, const DiskArrays& d,
                                             const double* __restrict ft_list,
                                             const double* __restrict mr_list, Buffer& o) {
   // Copies and local pointers: read through references, the fields would be reloaded after

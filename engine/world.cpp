@@ -521,7 +521,7 @@ void World::pair_forces(int t) {
   const double* const x = p.x.data();
   const double* const y = p.y.data();
   const double* const r = p.radius.data();
-  const pair_block::Bodies bodies{x, y, p.vx.data(), p.vy.data(), p.omega.data(), r};
+  const DiskArrays bodies = p.arrays();
   const std::uint32_t* const start = pairs_.start.data();
   const std::uint32_t* const other = pairs_.other.data();
   const double* const r_star = pair_r_star_.data();
@@ -724,8 +724,7 @@ void World::wall_forces(int t) {
   }
   // Pass 3b: frame and law per contact, independent iterations, vectorised like the pair law;
   // pass 3c: the sums into the disks and the bodies in row order, as one loop would take them.
-  const wall_block::Disks disks{p.x.data(),     p.y.data(),      p.vx.data(),  p.vy.data(),
-                                p.omega.data(), p.radius.data(), p.mass.data()};
+  const DiskArrays disks = p.arrays();
   simd::at_simd_level(simd_, [&] {
     wall_block::wall_law<Rolling, Energy, Frictional>(c, dt, n, disks, list.ft.data(),
                                                       list.mr.data(), o);
