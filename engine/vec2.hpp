@@ -19,9 +19,8 @@ inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 inline double norm(Vec2 a) { return std::sqrt(dot(a, a)); }
 // a rotated by +90 degrees: the tangent t = perp(n) of a contact frame.
 inline Vec2 perp(Vec2 a) { return {-a.y, a.x}; }
-inline Vec2 rotate(Vec2 a, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  return {c * a.x - s * a.y, s * a.x + c * a.y};
-}
+// a rotated by the angle whose cosine and sine are cs.x and cs.y (callers that turn many
+// points by one angle take its cosine and sine once).
+inline Vec2 rotate(Vec2 a, Vec2 cs) { return {cs.x * a.x - cs.y * a.y, cs.y * a.x + cs.x * a.y}; }
 
 }  // namespace shearbox

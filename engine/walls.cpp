@@ -59,7 +59,7 @@ void WallSet::add(WallBody body) {
 
 void WallSet::update_features() {
   // One cosine and sine per body, not two per feature: this runs every step, and a sawtooth
-  // platen has hundreds of features (rotate() would give the same numbers, bit for bit).
+  // platen has hundreds of features.
   rotation_.resize(bodies_.size());
   for (std::size_t b = 0; b < bodies_.size(); ++b)
     rotation_[b] = {std::cos(bodies_[b].angle), std::sin(bodies_[b].angle)};
@@ -67,12 +67,11 @@ void WallSet::update_features() {
     WallFeature& f = features_[k];
     const WallBody& body = bodies_[static_cast<std::size_t>(f.body)];
     const Vec2 cs = rotation_[static_cast<std::size_t>(f.body)];
-    auto turn = [cs](Vec2 v) { return Vec2{cs.x * v.x - cs.y * v.y, cs.y * v.x + cs.x * v.y}; };
-    const Vec2 a = body.position + turn(local_[k].a);
+    const Vec2 a = body.position + rotate(local_[k].a, cs);
     f.ax = a.x;
     f.ay = a.y;
     if (f.kind == WallFeature::face) {
-      const Vec2 e = turn(local_[k].b - local_[k].a);
+      const Vec2 e = rotate(local_[k].b - local_[k].a, cs);
       f.ex = e.x;
       f.ey = e.y;
       f.inv_len2 = 1.0 / dot(e, e);
