@@ -7,8 +7,8 @@
 #   CONCURRENT=1 bench/throughput_vs_lammps.sh ...    (1-thread rows: both programs at once)
 #
 # With CONCURRENT=1 the 1-thread rows run the two programs at the same time, shearbox pinned to
-# CPU 0 and LAMMPS to CPU 1 (taskset), shearbox three times in a row (the median of the three)
-# so that it runs through LAMMPS's timed run. Back to back, a pair straddles the shared machine's slow and fast phases
+# CPU 0 and LAMMPS to CPU 1 (taskset), shearbox again and again while LAMMPS runs (the median of
+# those runs) so that it runs through LAMMPS's timed run. Back to back, a pair straddles the shared machine's slow and fast phases
 # (one program's rate moves ±10–25 % between runs); side by side both see the same phase. They
 # share the L3 cache and memory bandwidth, which slows both a little.
 #
@@ -66,9 +66,13 @@ side_by_side() {  # side_by_side N STEPS -> "ours lammps", one thread and one ra
   local n=$1 steps=$2 a b
   (PIN=1 lammps_rate "$n" 1 "$steps" > side.lammps) &
   local pid=$!
-  # Three runs of ours, which takes about a third of LAMMPS's time (one run 3x as long would
-  # shear past the end of the box); its rate is their median.
-  a=$(for k in 1 2 3; do PIN=0 ours_rate "$n" 1 "$steps"; done | sort -g | sed -n 2p)
+  # Runs of ours for as long as LAMMPS runs (one run as long would shear past the end of the
+  # box), at least one and at most five; its rate is their median (the lower middle one of an
+  # even count). How many fit depends on the machine: three on the EPYC of the first sessions,
+  # one or two on the Skylake-SP of 2026-12-16.
+  a=$(k=0; while [ $k -lt 5 ] && { [ $k = 0 ] || kill -0 "$pid" 2>/dev/null; }; do
+        PIN=0 ours_rate "$n" 1 "$steps"; k=$((k + 1)); done |
+      sort -g | awk '{v[NR] = $1} END {print v[int((NR + 1) / 2)]}')
   wait "$pid"
   b=$(cat side.lammps)
   echo "$a $b"
