@@ -78,6 +78,10 @@ side_by_side() {  # side_by_side N STEPS -> "ours lammps", one thread and one ra
   echo "$a $b"
 }
 
+# Which machine: the ratio depends on the processor (docs/BENCHMARKS.md, "On another machine").
+echo "# $(date -u +%F) $(lscpu | sed -n 's/^Model name: *//p')" \
+  "($(awk -F': ' '/^cpu family/ {f = $2} /^model\t/ {m = $2} END {print "family " f ", model " m}' \
+  /proc/cpuinfo)), $(nproc) cores"
 echo "size threads rep shearbox lammps ratio"
 for n in ${SIZES:-1000 4000 10000 40000}; do
   steps=$(( 150000000 / n ))
