@@ -8,9 +8,10 @@
 #
 # With CONCURRENT=1 the 1-thread rows run the two programs at the same time, shearbox pinned to
 # CPU 0 and LAMMPS to CPU 1 (taskset), shearbox again and again while LAMMPS runs (the median of
-# those runs) so that it runs through LAMMPS's timed run. Back to back, a pair straddles the shared machine's slow and fast phases
-# (one program's rate moves ±10–25 % between runs); side by side both see the same phase. They
-# share the L3 cache and memory bandwidth, which slows both a little.
+# those runs) so that it runs through LAMMPS's timed run. Back to back, a pair straddles the
+# shared machine's slow and fast phases (one program's rate moves ±10–25 % between runs); side
+# by side both see the same phase. They share the L3 cache and memory bandwidth, which slows both
+# a little.
 #
 # LAMMPS: the peer input set of ../shared/bench/lammps (gran/hertz/history, 2D, mu 0.5, the same
 # diameters, stiffness and step), copied to SCRATCH. Its 10 000-disk packing is prepared by its
