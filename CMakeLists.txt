@@ -51,6 +51,18 @@ if(SHEARBOX_TSAN)
   target_link_options(shearbox_flags INTERFACE -fsanitize=thread)
   target_compile_definitions(shearbox_flags INTERFACE SHEARBOX_SANITIZED=1)
 endif()
+# Sanitizer builds compile for the reports and the suite's run time, not for shipping:
+# - line tables only (-g1): a report needs file:line, not variables; full -g costs ~20 % more
+#   compile time under ASan+UBSan;
+# - -O1 for the service, the API layer, the CLI and the tests, which the instrumentation makes
+#   compile 2x slower at -O2 (server/routes.cpp: 129 s at -O2 -g, 53 s at -O1 -g1) and which do
+#   not take the suite's time;
+# - -O2 kept for the targets that carry the property SHEARBOX_HOT (the engine and the analyses),
+#   where the suite spends its run time.
+if(SHEARBOX_SANITIZE OR SHEARBOX_TSAN)
+  target_compile_options(shearbox_flags INTERFACE -g1
+                         $<IF:$<BOOL:$<TARGET_PROPERTY:SHEARBOX_HOT>>,-O2,-O1>)
+endif()
 
 add_subdirectory(engine)
 add_subdirectory(analysis)

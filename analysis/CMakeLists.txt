@@ -8,3 +8,4 @@ add_library(shearbox_analysis STATIC
   window_stress.cpp)
 target_include_directories(shearbox_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(shearbox_analysis PUBLIC shearbox_engine Eigen3::Eigen PRIVATE shearbox_flags)
+set_target_properties(shearbox_analysis PROPERTIES SHEARBOX_HOT ON)  # see CMakeLists.txt, sanitizers

@@ -29,6 +29,7 @@ add_library(shearbox_engine STATIC ${SHEARBOX_ENGINE_SOURCES} ${fingerprint_head
 target_include_directories(shearbox_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(shearbox_engine PUBLIC Threads::Threads PRIVATE shearbox_flags)
+set_target_properties(shearbox_engine PROPERTIES SHEARBOX_HOT ON)  # see CMakeLists.txt, sanitizers
 # The `omp simd` loops' reductions (the integration pass): the SIMD directives only, no OpenMP
 # runtime is linked. No contraction into fused multiply-adds: the AVX-512 builds of the SIMD loops
 # have FMA instructions, and contracting there would round differently from the other builds

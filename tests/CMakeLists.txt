@@ -1,7 +1,12 @@
+# doctest's main() is compiled once and linked into every test binary (it is ~12 s of compiling
+# per copy, and CI builds the suite three times).
+add_library(shearbox_doctest_main OBJECT doctest_main.cpp)
+target_link_libraries(shearbox_doctest_main PUBLIC shearbox_flags doctest::doctest)
+
 # One doctest binary per area; ctest runs each test case on its own so failures are named.
 function(shearbox_test name)
-  add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
-  target_link_libraries(${name} PRIVATE shearbox_api shearbox_flags doctest::doctest)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE shearbox_api shearbox_flags shearbox_doctest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   doctest_discover_tests(${name})
 endfunction()
@@ -29,8 +34,8 @@ shearbox_test(analysis_tests
   analysis/test_bands.cpp)
 # The scene cases share one simulated test run, so ctest runs this binary whole (one process)
 # instead of one process per case, which would repeat the run for each.
-add_executable(scene_tests scene/test_direct_shear.cpp ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
-target_link_libraries(scene_tests PRIVATE shearbox_api shearbox_flags doctest::doctest)
+add_executable(scene_tests scene/test_direct_shear.cpp)
+target_link_libraries(scene_tests PRIVATE shearbox_api shearbox_flags shearbox_doctest_main)
 add_test(NAME scene_tests COMMAND scene_tests)
 shearbox_test(cache_tests scene/test_specimen_cache.cpp)
 
@@ -43,10 +48,9 @@ target_include_directories(stability_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # runs the real engine on a tiny scene, its cases share runs, so ctest runs it whole.
 shearbox_test(server_tests server/test_api.cpp server/test_storage.cpp server/test_hostile.cpp)
 target_link_libraries(server_tests PRIVATE shearbox_server)
-add_executable(server_engine_tests server/test_engine_jobs.cpp
-                                   ${CMAKE_CURRENT_SOURCE_DIR}/doctest_main.cpp)
+add_executable(server_engine_tests server/test_engine_jobs.cpp)
 target_link_libraries(server_engine_tests PRIVATE shearbox_server shearbox_api shearbox_flags
-                                                  doctest::doctest)
+                                                  shearbox_doctest_main)
 target_include_directories(server_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME server_engine_tests COMMAND server_engine_tests)
 set_tests_properties(server_engine_tests PROPERTIES TIMEOUT 900)

@@ -120,8 +120,14 @@ TEST_CASE("extreme but valid specs finish or fail with a typed error") {
 
 TEST_CASE("a fixed-seed fuzz of valid specs: no crash, no hang, every failure typed") {
   // Small work limit so every case that runs stays short (its run budget is twice that);
-  // bench/stability fuzz runs 600 at a larger limit.
+  // bench/stability fuzz runs 600 at a larger limit. Under the sanitizers a case costs ~7x
+  // (219 s for 150 under ASan+UBSan on a 2-core CI machine), so CI's sanitizer stage runs the first
+  // 50 of the same seeds; the Release stage runs all 150.
+#ifdef SHEARBOX_SANITIZED
+  constexpr int kCases = 50;
+#else
   constexpr int kCases = 150;
+#endif
   JobLimits limits = fuzz::fuzz_limits();
   limits.max_particle_steps = 5e7;
   int ok = 0, rejected = 0, failed = 0;
