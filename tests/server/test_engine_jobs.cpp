@@ -1,7 +1,7 @@
-// The service with the real engine (run_job) on the tiny scene: the whole life cycle with every
-// result route, cancelling a running engine, and a restart with a job running. The cases share
-// one database and run in order in one process (ctest runs this binary whole), so the suite
-// pays for only a few engine runs.
+// The service with the real engine (run_job) on a small scene (kEngineSpec): the whole life cycle
+// with every result route, cancelling a running engine, and a restart with a job running. The
+// cases share one database and run in order in one process (ctest runs this binary whole), so the
+// suite pays for only a few engine runs.
 #include <set>
 
 #include "support.hpp"
@@ -20,6 +20,14 @@ int stage_rank(const json& stage) {
 }
 
 int status_rank(const std::string& s) { return s == "queued" ? 0 : s == "running" ? 1 : 2; }
+
+// A smaller scene than kTinySpec: 346 disks instead of 606, 2.1 s instead of 4.7 s in Release on
+// the 2-core CI machine, and it still produces every result section (bands, fields with a
+// snapshot, columns). These cases run it about three times, under TSan too, where it is ~30x
+// slower than Release.
+const char* const kEngineSpec =
+    R"({"preset":"D","specimen":{"box_length_mm":16,"box_height_mm":11},)"
+    R"("test":{"max_displacement_mm":0.3}})";
 
 struct Shared {
   TempDir dir;
@@ -44,7 +52,7 @@ Shared& shared() {
 TEST_CASE("life cycle with the engine: monotone progress, every result route, history") {
   TestServer& srv = shared().start();
   auto c = srv.client();
-  const auto created = c.Post("/v1/jobs", kTinySpec, "application/json");
+  const auto created = c.Post("/v1/jobs", kEngineSpec, "application/json");
   REQUIRE(created);
   REQUIRE(created->status == 201);
   const json first = json::parse(created->body);
@@ -141,7 +149,7 @@ TEST_CASE("life cycle with the engine: monotone progress, every result route, hi
 TEST_CASE("cancelling a running engine frees the worker for the next job") {
   TestServer& srv = *shared().server;
   auto c = srv.client();
-  const std::string a = submit(c), b = submit(c);
+  const std::string a = submit(c, kEngineSpec), b = submit(c, kEngineSpec);
   REQUIRE(eventually([&] { return has_status(c, a, "running"); }, std::chrono::seconds(60)));
   CHECK(has_status(c, b, "queued"));
   const auto r = c.Post("/v1/jobs/" + a + "/cancel", "", "application/json");
@@ -160,7 +168,7 @@ TEST_CASE("restart with a job running: results intact, the job runs again to suc
   {
     TestServer& srv = *shared().server;
     auto c = srv.client();
-    interrupted = submit(c);
+    interrupted = submit(c, kEngineSpec);
     REQUIRE(eventually([&] { return status(c, interrupted)["progress"]["stage"].is_string(); },
                        std::chrono::seconds(60)));
     srv.stop();
