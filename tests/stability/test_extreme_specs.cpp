@@ -120,19 +120,32 @@ TEST_CASE("extreme but valid specs finish or fail with a typed error") {
 
 TEST_CASE("a fixed-seed fuzz of valid specs: no crash, no hang, every failure typed") {
   // Small work limit so every case that runs stays short (its run budget is twice that);
-  // bench/stability fuzz runs 600 at a larger limit. Under the sanitizers a case costs ~7x
-  // (219 s for 150 under ASan+UBSan on a 2-core CI machine), so CI's sanitizer stage runs the first
-  // 50 of the same seeds; the Release stage runs all 150.
-#ifdef SHEARBOX_SANITIZED
-  constexpr int kCases = 50;
-#else
+  // bench/stability fuzz runs 600 at a larger limit. In Release 18 of the 150 specs reach the
+  // engine. Under the sanitizers an engine run costs ~7x (the 150 took 239 s under ASan+UBSan on
+  // the 2-core CI machine), so there every spec is still validated, but only the first 6 that pass
+  // validation are run.
   constexpr int kCases = 150;
+#ifdef SHEARBOX_SANITIZED
+  constexpr int kMaxEngineRuns = 6;
+#else
+  constexpr int kMaxEngineRuns = kCases;
 #endif
   JobLimits limits = fuzz::fuzz_limits();
   limits.max_particle_steps = 5e7;
-  int ok = 0, rejected = 0, failed = 0;
+  int ok = 0, rejected = 0, failed = 0, validated_only = 0;
   for (std::uint64_t seed = 1; seed <= kCases; ++seed) {
-    switch (run_request(fuzz::random_request(seed), nullptr, nullptr, limits)) {
+    const json request = fuzz::random_request(seed);
+    if (ok + failed >= kMaxEngineRuns) {
+      try {
+        (void)parse_job_spec(request, limits);
+        ++validated_only;
+      } catch (const SpecError& e) {
+        CHECK_FALSE(e.errors().empty());
+        ++rejected;
+      }
+      continue;
+    }
+    switch (run_request(request, nullptr, nullptr, limits)) {
       case End::ok:
         ++ok;
         break;
@@ -144,8 +157,9 @@ TEST_CASE("a fixed-seed fuzz of valid specs: no crash, no hang, every failure ty
         break;
     }
   }
-  CHECK(ok + rejected + failed == kCases);
-  MESSAGE("fuzz: ", ok, " ran, ", rejected, " rejected by validation, ", failed, " failed typed");
+  CHECK(ok + rejected + failed + validated_only == kCases);
+  MESSAGE("fuzz: ", ok, " ran, ", rejected, " rejected by validation, ", failed, " failed typed, ",
+          validated_only, " validated only");
   CHECK(ok > 0);  // the fuzz reaches the engine, not only validation
 }
 
