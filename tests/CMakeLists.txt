@@ -45,7 +45,7 @@ target_include_directories(stability_tests PRIVATE ${PROJECT_SOURCE_DIR})
 
 # The service: routes, queue, storage against a real server on a loopback port and a real
 # SQLite file. server_tests uses a scripted engine (one process per case); server_engine_tests
-# runs the real engine on a tiny scene, its cases share runs, so ctest runs it whole.
+# runs the real engine on a small scene, its cases share runs, so ctest runs it whole.
 shearbox_test(server_tests server/test_api.cpp server/test_storage.cpp server/test_hostile.cpp)
 target_link_libraries(server_tests PRIVATE shearbox_server)
 add_executable(server_engine_tests server/test_engine_jobs.cpp)

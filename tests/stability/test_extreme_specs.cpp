@@ -21,11 +21,13 @@ json small_d(double max_u) {
           {"analysis", {{"snapshots_mm", json::array()}}}};
 }
 
-enum class End { ok, invalid_spec, failed };
+enum class End { ok, invalid_spec, failed, valid_not_run };
+enum class Reach { validation, engine };
 
-// Runs a request the way the service does; any other exception escapes and fails the test.
+// Runs a request the way the service does (or, with Reach::validation, only validates it); any
+// other exception escapes and fails the test.
 End run_request(const json& request, json* parameters = nullptr, json* problem = nullptr,
-                const JobLimits& limits = {}) {
+                const JobLimits& limits = {}, Reach reach = Reach::engine) {
   JobSpec spec;
   try {
     spec = parse_job_spec(request, limits);
@@ -34,6 +36,7 @@ End run_request(const json& request, json* parameters = nullptr, json* problem =
     for (const FieldError& f : e.errors()) CHECK(f.pointer.front() == '/');
     return End::invalid_spec;
   }
+  if (reach == Reach::validation) return End::valid_not_run;
   try {
     const auto out = run_job(spec, fuzz::fuzz_control(limits));
     REQUIRE(out);
@@ -134,18 +137,8 @@ TEST_CASE("a fixed-seed fuzz of valid specs: no crash, no hang, every failure ty
   limits.max_particle_steps = 5e7;
   int ok = 0, rejected = 0, failed = 0, validated_only = 0;
   for (std::uint64_t seed = 1; seed <= kCases; ++seed) {
-    const json request = fuzz::random_request(seed);
-    if (ok + failed >= kMaxEngineRuns) {
-      try {
-        (void)parse_job_spec(request, limits);
-        ++validated_only;
-      } catch (const SpecError& e) {
-        CHECK_FALSE(e.errors().empty());
-        ++rejected;
-      }
-      continue;
-    }
-    switch (run_request(request, nullptr, nullptr, limits)) {
+    const Reach reach = ok + failed < kMaxEngineRuns ? Reach::engine : Reach::validation;
+    switch (run_request(fuzz::random_request(seed), nullptr, nullptr, limits, reach)) {
       case End::ok:
         ++ok;
         break;
@@ -154,6 +147,9 @@ TEST_CASE("a fixed-seed fuzz of valid specs: no crash, no hang, every failure ty
         break;
       case End::failed:
         ++failed;
+        break;
+      case End::valid_not_run:
+        ++validated_only;
         break;
     }
   }
