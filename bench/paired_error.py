@@ -11,6 +11,13 @@ trajectories part (a granular shear is chaotic: two settings never follow one pa
 
     bench/paired_error.py build/shearbox OUT [--seeds 5] [--jobs 2] [--report-only]
         [--extend 10 --extend-presets D --extend-variants default]
+        [--variants default,safety0.8] [--stored-references docs/study/paired.csv]
+
+--stored-references takes each reference's figures from an earlier study's paired.csv instead of
+running it again (a D reference costs ~840 CPU-s on the EPYC). That is valid only while the
+binary shears every specimen exactly as the one that made the CSV did, so the default of every
+seed is run as well, and the report refuses a seed whose default differs from the stored
+default's figures in any bit.
 
 Writes OUT/paired.md and OUT/paired.csv. Resumable: a case whose result.json exists is not run
 again. Standard library only.
@@ -40,10 +47,19 @@ VARIANTS = {
     "rec0.025": {"test.record_interval_mm": 0.025},
     # The reference's step at the default's speed: what of the difference is the time step.
     "safety0.25": {"numerics.shear_time_step_safety": 0.25},
+    # Coarser shearing steps at the default's speed: is the default's step finer than its
+    # accuracy needs? (The stable bound lies at 1.1-1.25 x the engine's estimate,
+    # docs/STABILITY.md §1.)
+    "safety0.8": {"numerics.shear_time_step_safety": 0.8},
+    "safety1.0": {"numerics.shear_time_step_safety": 1.0},
+    # The default's step made 0.02 % longer: no numerical difference worth the name, but not
+    # the same bits, so the trajectory parts from the default's as a chaotic shear does. Its
+    # spread against the reference is the floor under any setting's (the chaos, not the numerics).
+    "safety0.5001": {"numerics.shear_time_step_safety": 0.5001},
 }
 
 
-def cases(out_dir, seeds, extend=0, extend_presets=(), extend_variants=()):
+def cases(out_dir, seeds, extend=0, extend_presets=(), extend_variants=(), variants=None):
     """Every setting on seeds 1..seeds; on seeds seeds+1..extend only extend_variants (and the
     reference) of extend_presets: more pairs where a bound is close to its limit."""
     cache = ["--specimen-cache", os.path.join(out_dir, "specimens")]
@@ -53,6 +69,8 @@ def cases(out_dir, seeds, extend=0, extend_presets=(), extend_variants=()):
             if seed > seeds and preset not in extend_presets:
                 continue
             wanted = VARIANTS if seed <= seeds else {v: VARIANTS[v] for v in extend_variants}
+            if variants:
+                wanted = {v: o for v, o in wanted.items() if v in variants}
             def case(variant, over):
                 s = dict(STUDY_BOX)
                 s.update(BASE)
@@ -83,8 +101,37 @@ def porosity(out_dir, name):
         return None
 
 
-def report(out_dir, all_cases):
+def stored_references(path):
+    """From an earlier study's paired.csv: (preset, seed) -> the reference's figures, and
+    (preset, seed) -> the default's figures (what this binary must reproduce)."""
+    refs, defaults = {}, {}
+    num = lambda v: float(v) if v not in ("", None) else None
+    for r in csv.DictReader(open(path)):
+        key = (r["preset"], int(r["seed"]))
+        refs[key] = {k: num(r["ref_" + k]) for k in KEYS}
+        refs[key]["cpu_s"] = float(r["ref_cpu_s"])
+        refs[key]["quasi_static_mismatch"] = None  # not kept for the references
+        if r["variant"] == "default":
+            defaults[key] = {k: num(r[k]) for k in KEYS}
+    return refs, defaults
+
+
+def report(out_dir, all_cases, stored=None):
     m = {c["name"]: metrics(out_dir, c["name"]) for c in all_cases}
+    if stored:
+        refs, defaults = stored
+        for c in all_cases:
+            mine = m.get(c["name"])
+            if c["variant"] != "default" or mine is None:
+                continue
+            key = (c["preset"], c["seed"])
+            if key not in defaults:
+                raise SystemExit(f"{c['name']}: no stored reference for this preset and seed")
+            if any(mine[k] != defaults[key][k] for k in KEYS):
+                raise SystemExit(f"{c['name']}: {[mine[k] for k in KEYS]} differs from the stored "
+                                 f"default {[defaults[key][k] for k in KEYS]}: this binary does "
+                                 "not shear the stored references' specimens as theirs did")
+            m[f"pair-{c['preset']}-s{c['seed']}-reference"] = refs[key]
     rows, lines, summary = [], [], []
     lines.append("| preset | setting | seeds | Δpeak φds (mean ± sd) | Δend φds | Δpeak ψ | ΔθR | "
                  "within limits (abs. mean + t se, 95 %) | CPU s (median) |")
@@ -101,8 +148,11 @@ def report(out_dir, all_cases):
                 mine = m.get(c["name"])
                 if mine is None:
                     continue
-                # A pair must shear one specimen: the consolidated porosity, bit for bit.
-                if ref is not None and porosity(out_dir, c["name"]) != porosity(out_dir, ref_name):
+                # A pair must shear one specimen: the consolidated porosity, bit for bit (a
+                # stored reference: the default's, which reproduced the stored default).
+                same = f"pair-{preset}-s{c['seed']}-default" if stored else ref_name
+                if ref is not None and variant != "reference" and \
+                        porosity(out_dir, c["name"]) != porosity(out_dir, same):
                     raise SystemExit(f"{c['name']}: not the reference's specimen")
                 cpu.append(mine["cpu_s"])
                 if ref is None:
@@ -180,6 +230,12 @@ def report(out_dir, all_cases):
                  "against the limit, for peak φds, end φds and "
                  "peak ψ in that order. The reference row gives its values' mean and their "
                  "standard deviation over the seeds (the specimen scatter).")
+    if stored:
+        lines.append("")
+        lines.append("The references are stored figures (--stored-references): their CPU s were "
+                     "measured on the machine of that study and compare with the other rows only "
+                     "if this run's machine is the same. Every default reproduced its stored "
+                     "figures bit for bit.")
     if rows:
         with open(os.path.join(out_dir, "paired.csv"), "w", newline="") as f:
             fields = sorted({k for r in rows for k in r})
@@ -263,15 +319,24 @@ def main():
     a.add_argument("--extend-presets", default="D")
     a.add_argument("--extend-variants", default="default")
     a.add_argument("--jobs", type=int, default=2)
+    a.add_argument("--variants", default="",
+                   help="comma-separated subset of the settings (the default always runs)")
+    a.add_argument("--stored-references", default="",
+                   help="an earlier paired.csv whose reference figures are used instead of runs")
     a.add_argument("--report-only", action="store_true")
     o = a.parse_args()
     os.makedirs(o.out, exist_ok=True)
+    variants = {v for v in o.variants.split(",") if v}
+    if variants:
+        variants.add("default")
     all_cases = cases(o.out, o.seeds, o.extend, o.extend_presets.split(","),
-                      [v for v in o.extend_variants.split(",") if v])
+                      [v for v in o.extend_variants.split(",") if v], variants)
+    stored = stored_references(o.stored_references) if o.stored_references else None
     if not o.report_only:
+        to_run = [c for c in all_cases if not (stored and c["variant"] == "reference")]
         with ThreadPoolExecutor(o.jobs) as pool:
-            list(pool.map(lambda c: run_case(o.binary, o.out, c), all_cases))
-    report(o.out, all_cases)
+            list(pool.map(lambda c: run_case(o.binary, o.out, c), to_run))
+    report(o.out, all_cases, stored)
 
 
 if __name__ == "__main__":

@@ -40,8 +40,9 @@ prepare() {  # prepare N NX NY: a packing of NX x NY disks in lammps-N/shear0.da
   fi
   rm -f "$dir/shear0.restart"  # every size starts from its data file (history rebuilt in warm-up)
 }
-prepare 1000 40 25
-prepare 4000 80 50
+# Only the sizes asked for: a preparation takes minutes of the two cores.
+case " ${SIZES:-1000 4000} " in *" 1000 "*) prepare 1000 40 25 ;; esac
+case " ${SIZES:-1000 4000} " in *" 4000 "*) prepare 4000 80 50 ;; esac
 for n in 10000 40000; do  # the peer's own 10 000 packing; 40 000 = it replicated 2 x 2
   mkdir -p lammps-$n
   cp "$PEER"/in.* "$PEER"/pair_*.lmp "$PEER"/shear0.data lammps-$n/
