@@ -116,6 +116,45 @@ def stored_references(path):
     return refs, defaults
 
 
+def against_default(out_dir, all_cases, m):
+    """Each setting minus the default on the same specimen: needs no reference, so it can use
+    every seed that ran. A setting that changes nothing numerically but the bits (safety0.5001)
+    gives the spread that chaos alone puts into these differences."""
+    lines = ["", "Against the default on the same specimen (setting − default, mean ± sd over "
+             "the seeds; steps: the mean ratio of the steps the results report):", "",
+             "| preset | setting | seeds | steps | Δpeak φds | Δend φds | Δpeak ψ | ΔθR |",
+             "|" + "---|" * 8]
+    for preset in ("D", "I"):
+        for variant in VARIANTS:
+            if variant == "default":
+                continue
+            diffs, steps = {k: [] for k in KEYS}, []
+            for c in all_cases:
+                if c["preset"] != preset or c["variant"] != variant:
+                    continue
+                base = f"pair-{preset}-s{c['seed']}-default"
+                mine, ref = m.get(c["name"]), m.get(base)
+                if mine is None or ref is None or "steps" not in ref:
+                    continue
+                if porosity(out_dir, c["name"]) != porosity(out_dir, base):
+                    raise SystemExit(f"{c['name']}: not the default's specimen")
+                steps.append(mine["steps"] / ref["steps"])
+                for k in KEYS:
+                    if mine[k] is not None and ref[k] is not None:
+                        diffs[k].append(mine[k] - ref[k])
+            if len(steps) < 2:
+                continue
+            cells = []
+            for k in KEYS:
+                xs = diffs[k]
+                mean = sum(xs) / len(xs)
+                sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (len(xs) - 1))
+                cells.append(f"{mean:+.2f} ± {sd:.2f}")
+            lines.append(f"| {preset} | {variant} | {len(steps)} | "
+                         f"{sum(steps) / len(steps):.2f}× | " + " | ".join(cells) + " |")
+    return lines
+
+
 def report(out_dir, all_cases, stored=None):
     m = {c["name"]: metrics(out_dir, c["name"]) for c in all_cases}
     if stored:
@@ -126,7 +165,7 @@ def report(out_dir, all_cases, stored=None):
                 continue
             key = (c["preset"], c["seed"])
             if key not in defaults:
-                raise SystemExit(f"{c['name']}: no stored reference for this preset and seed")
+                continue  # a seed the stored study did not run: compared with the default only
             if any(mine[k] != defaults[key][k] for k in KEYS):
                 raise SystemExit(f"{c['name']}: {[mine[k] for k in KEYS]} differs from the stored "
                                  f"default {[defaults[key][k] for k in KEYS]}: this binary does "
@@ -263,6 +302,7 @@ def report(out_dir, all_cases, stored=None):
     lines.append("The same over peak φds and peak ψ only (the end φds left out where its paired "
                  "spread is larger than the differences between settings): " + "; ".join(
         f"{r['preset']} {r['variant']} ({r['norm_peak']:.2f})" for r in front("norm_peak")) + ".")
+    lines += against_default(out_dir, all_cases, m)
     open(os.path.join(out_dir, "paired.md"), "w").write("\n".join(lines) + "\n")
     if summary:
         svg(os.path.join(out_dir, "paired.svg"), summary)
