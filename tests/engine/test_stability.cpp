@@ -30,10 +30,11 @@ Material shear_material() {
 }
 
 std::unique_ptr<World> loaded_box(std::uint64_t seed, int threads = 1, double stress = 100e3,
-                                  SimdLevel simd = SimdLevel::best) {
+                                  SimdLevel simd = SimdLevel::best, double skin = 0.0) {
   WorldConfig c = box_world_config(kSide);
   c.threads = threads;
   c.simd = simd;
+  c.skin = skin;
   Material consolidation = shear_material();
   consolidation.friction = 0.1;
   consolidation.rolling_friction = 0.0;
@@ -197,6 +198,57 @@ TEST_CASE("every SIMD level gives the same results bit for bit") {
   }
   // The comparison could fail: the shear moved the disks and dissipated energy.
   CHECK(worlds[0]->energy().rolling_dissipation > 0.0);
+}
+
+TEST_CASE("the Verlet skin changes when the lists are rebuilt, not the results") {
+  // docs/BENCHMARKS.md leaves the skin out of the run-time-against-error sweep on this claim: a
+  // list holds every pair within the skin, and the force pass visits the touching ones in the
+  // same (row, partner) order whatever else the list holds. Growth, then shear with rolling
+  // resistance and energy accounting, at three skins (0: the automatic 0.2 x the mean radius,
+  // ~0.07 mm).
+  //  - One thread: bit for bit.
+  //  - Two threads: the rows are split between the threads by list entries, so the skin moves
+  //    the split, and with it the order in which the force sums of the rows near it are added
+  //    (docs/NUMERICS.md §6). Rounding-level differences then: 2.4e-12 m at most after 3000 steps
+  //    (measured), against 1.75e-10 m = 1e-6 of the smallest radius allowed here. A contact
+  //    missed by a too-short list would move disks by its overlap, ~1e-6 m and more.
+  for (int threads : {1, 2}) {
+    CAPTURE(threads);
+    std::vector<std::unique_ptr<World>> worlds;
+    for (const double skin : {0.0, 0.01e-3, 0.3e-3}) {
+      auto w = loaded_box(12, threads, 100e3, SimdLevel::best, skin);
+      w->set_energy_tracking(true);
+      w->walls().bodies()[2].velocity = {0.01, 0.0};
+      w->run(3000);
+      worlds.push_back(std::move(w));
+    }
+    const World& ref = *worlds[0];
+    for (std::size_t k = 1; k < worlds.size(); ++k) {
+      const World& w = *worlds[k];
+      CAPTURE(w.skin());
+      // The comparison could fail: the lists were rebuilt a different number of times.
+      CHECK(w.neighbor_builds() != ref.neighbor_builds());
+      const Particles &p = w.particles(), &q = ref.particles();
+      REQUIRE(p.size() == q.size());
+      const double wall_fy = w.walls().bodies()[0].force.y,
+                   ref_fy = ref.walls().bodies()[0].force.y;
+      if (threads == 1) {
+        CHECK(std::memcmp(p.x.data(), q.x.data(), p.size() * sizeof(double)) == 0);
+        CHECK(std::memcmp(p.y.data(), q.y.data(), p.size() * sizeof(double)) == 0);
+        CHECK(std::memcmp(p.omega.data(), q.omega.data(), p.size() * sizeof(double)) == 0);
+        CHECK(std::memcmp(p.fx.data(), q.fx.data(), p.size() * sizeof(double)) == 0);
+        CHECK(wall_fy == ref_fy);
+        CHECK(w.energy().tangential_dissipation == ref.energy().tangential_dissipation);
+        CHECK(w.energy().rolling_dissipation == ref.energy().rolling_dissipation);
+      } else {
+        double moved = 0.0;
+        for (std::size_t i = 0; i < p.size(); ++i)
+          moved = std::max({moved, std::abs(p.x[i] - q.x[i]), std::abs(p.y[i] - q.y[i])});
+        CHECK(moved < 1e-6 * kRmin);
+        CHECK(std::abs(wall_fy - ref_fy) < 1e-9 * std::abs(ref_fy));
+      }
+    }
+  }
 }
 
 TEST_CASE("two threads give the same physics as one") {
