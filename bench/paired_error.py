@@ -120,6 +120,7 @@ def against_default(out_dir, all_cases, m):
     """Each setting minus the default on the same specimen: needs no reference, so it can use
     every seed that ran. A setting that changes nothing numerically but the bits (safety0.5001)
     gives the spread that chaos alone puts into these differences."""
+    per_seed = []
     lines = ["", "Against the default on the same specimen (setting − default, mean ± sd over "
              "the seeds; steps: the mean ratio of the steps the results report):", "",
              "| preset | setting | seeds | steps | Δpeak φds | Δend φds | Δpeak ψ | ΔθR |",
@@ -139,9 +140,14 @@ def against_default(out_dir, all_cases, m):
                 if porosity(out_dir, c["name"]) != porosity(out_dir, base):
                     raise SystemExit(f"{c['name']}: not the default's specimen")
                 steps.append(mine["steps"] / ref["steps"])
+                row = {"preset": preset, "variant": variant, "seed": c["seed"],
+                       "steps": mine["steps"], "default_steps": ref["steps"],
+                       "cpu_s": mine["cpu_s"], "default_cpu_s": ref["cpu_s"]}
                 for k in KEYS:
+                    row[k], row["default_" + k] = mine[k], ref[k]
                     if mine[k] is not None and ref[k] is not None:
                         diffs[k].append(mine[k] - ref[k])
+                per_seed.append(row)
             if len(steps) < 2:
                 continue
             cells = []
@@ -152,6 +158,11 @@ def against_default(out_dir, all_cases, m):
                 cells.append(f"{mean:+.2f} ± {sd:.2f}")
             lines.append(f"| {preset} | {variant} | {len(steps)} | "
                          f"{sum(steps) / len(steps):.2f}× | " + " | ".join(cells) + " |")
+    if per_seed:
+        with open(os.path.join(out_dir, "paired_vs_default.csv"), "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(per_seed[0]))
+            w.writeheader()
+            w.writerows(per_seed)
     return lines
 
 
