@@ -54,7 +54,7 @@ VARIANTS = {
     "safety1.0": {"numerics.shear_time_step_safety": 1.0},
     # The default's step made 0.02 % longer: no numerical difference worth the name, but not
     # the same bits, so the trajectory parts from the default's as a chaotic shear does. Its
-    # spread against the reference is the floor under any setting's (the chaos, not the numerics).
+    # spread against the default is the floor under any setting's (the chaos, not the numerics).
     "safety0.5001": {"numerics.shear_time_step_safety": 0.5001},
 }
 
@@ -92,6 +92,14 @@ def student_t95(dof):
     table = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306,
              9: 2.262, 10: 2.228}
     return table.get(dof, 1.96)
+
+
+def mean_sd(xs):
+    """Mean and sample standard deviation (nan for a single value)."""
+    mean = sum(xs) / len(xs)
+    sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (len(xs) - 1)) if len(xs) > 1 \
+        else float("nan")
+    return mean, sd
 
 
 def porosity(out_dir, name):
@@ -152,9 +160,10 @@ def against_default(out_dir, all_cases, m):
                 continue
             cells = []
             for k in KEYS:
-                xs = diffs[k]
-                mean = sum(xs) / len(xs)
-                sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (len(xs) - 1))
+                if not diffs[k]:
+                    cells.append("–")
+                    continue
+                mean, sd = mean_sd(diffs[k])
                 cells.append(f"{mean:+.2f} ± {sd:.2f}")
             lines.append(f"| {preset} | {variant} | {len(steps)} | "
                          f"{sum(steps) / len(steps):.2f}× | " + " | ".join(cells) + " |")
@@ -243,12 +252,6 @@ def report(out_dir, all_cases, stored=None):
             if n == 0:
                 continue
 
-            def stat(xs):
-                mean = sum(xs) / len(xs)
-                sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (len(xs) - 1)) if len(xs) > 1 \
-                    else float("nan")
-                return mean, sd
-
             cells, verdict = [], []
             norm_mean = norm_bound = norm_peak = 0.0
             for k in KEYS:
@@ -256,7 +259,7 @@ def report(out_dir, all_cases, stored=None):
                 if not xs:
                     cells.append("–")
                     continue
-                mean, sd = stat(xs)
+                mean, sd = mean_sd(xs)
                 cells.append(f"{mean:+.2f} ± {sd:.2f}")
                 if k in LIMITS and len(xs) > 1:
                     # Within the limit with 95 % confidence: |mean| + t standard errors, t the
