@@ -54,14 +54,18 @@ endif()
 # Sanitizer builds compile for the reports and the suite's run time, not for shipping:
 # - line tables only (-g1): a report needs file:line, not variables; full -g costs ~20 % more
 #   compile time under ASan+UBSan;
-# - -O1 for the service, the API layer, the CLI and the tests, which the instrumentation makes
-#   compile 2x slower at -O2 (server/routes.cpp: 129 s at -O2 -g, 53 s at -O1 -g1) and which do
-#   not take the suite's time;
-# - -O2 kept for the targets that carry the property SHEARBOX_HOT (the engine and the analyses),
-#   where the suite spends its run time.
+# - -O0 for the service, the API layer, the CLI and the tests, which the instrumentation makes
+#   compile 2x slower at each step up (tests/server/test_api.cpp under ASan+UBSan: 44 s at -O0,
+#   91 s at -O1, -g1, two compiles side by side) and which do not take the suite's time: they
+#   wait on sockets, SQLite and the engine. ASan and UBSan report at -O0 as at -O1 (the ASan docs
+#   suggest -O1 for run time, which is the engine's, and the engine keeps -O2);
+# - -O2 kept for the targets that carry the property SHEARBOX_HOT (the engine, the analyses and
+#   engine_tests), where the suite spends its run time. Measured side by side on the two cores
+#   (2026-12-16): the scene and cache tests ran in the same time with the rest at -O0 (184 s
+#   against 180 s, 92 s against 92 s), engine_tests did not (tests/CMakeLists.txt).
 if(SHEARBOX_SANITIZE OR SHEARBOX_TSAN)
   target_compile_options(shearbox_flags INTERFACE -g1
-                         $<IF:$<BOOL:$<TARGET_PROPERTY:SHEARBOX_HOT>>,-O2,-O1>)
+                         $<IF:$<BOOL:$<TARGET_PROPERTY:SHEARBOX_HOT>>,-O2,-O0>)
 endif()
 
 add_subdirectory(engine)

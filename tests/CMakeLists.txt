@@ -24,6 +24,11 @@ shearbox_test(engine_tests
   engine/test_stability.cpp
   engine/test_run_control.cpp
   engine/test_energy.cpp)
+# Compiled like the engine in sanitizer builds (-O2, not -O0; CMakeLists.txt): these cases run the
+# engine's inline code (vec2, contact_law, pair_block) in their own loops, and the all-pairs
+# reference search of test_neighbor_search is test code. At -O0 under ASan+UBSan, "Verlet lists
+# equal the all-pairs search" took 48 s against 15 s, run side by side on the two cores.
+set_target_properties(engine_tests PROPERTIES SHEARBOX_HOT ON)
 
 shearbox_test(api_tests api/test_job_spec.cpp api/test_analysis_switches.cpp)
 shearbox_test(analysis_tests
