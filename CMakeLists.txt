@@ -11,6 +11,7 @@ option(SHEARBOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(SHEARBOX_TSAN "Build with ThreadSanitizer (the queue, workers and thread team)" OFF)
 option(SHEARBOX_BUILD_TESTS "Build the doctest suite" ON)
 option(SHEARBOX_BUILD_BENCH "Build the benchmarks" ON)
+option(SHEARBOX_UNITY "Unity-build the service, the CLI and the service tests (see shearbox_unity)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -68,6 +69,19 @@ if(SHEARBOX_SANITIZE OR SHEARBOX_TSAN)
                          $<IF:$<BOOL:$<TARGET_PROPERTY:SHEARBOX_HOT>>,-O2,-O0>)
 endif()
 
+# Unity builds for the targets whose compile time is the headers' (cpp-httplib, nlohmann-json,
+# spdlog, doctest), not their own code: each source re-parsed them and re-instantiated the same
+# json templates. Batches of 6, so the service's 12 sources still make two jobs for the two cores.
+# Measured 2026-12-16, Release: the service's sources took ~66 CPU-s as two unity files against
+# ~140 CPU-s one by one. Not for the engine or the analyses: their files are few and their own
+# code is the compile time, and the engine's object code stays as it was measured. Off with
+# -DSHEARBOX_UNITY=OFF (for editing one service file and rebuilding only it).
+function(shearbox_unity target)
+  if(SHEARBOX_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+  endif()
+endfunction()
+
 add_subdirectory(engine)
 add_subdirectory(analysis)
 add_subdirectory(api)
@@ -76,6 +90,7 @@ add_subdirectory(server)
 add_executable(shearbox cli/main.cpp cli/run_command.cpp cli/serve_command.cpp)
 target_link_libraries(shearbox PRIVATE shearbox_api shearbox_server shearbox_flags)
 target_compile_definitions(shearbox PRIVATE SHEARBOX_VERSION="${PROJECT_VERSION}")
+shearbox_unity(shearbox)
 
 if(SHEARBOX_BUILD_TESTS)
   enable_testing()

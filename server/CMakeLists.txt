@@ -18,3 +18,4 @@ target_link_libraries(shearbox_server
   PUBLIC shearbox_api PkgConfig::HTTPLIB SQLite::SQLite3 spdlog::spdlog Threads::Threads
   PRIVATE shearbox_flags)
 target_compile_definitions(shearbox_server PRIVATE SHEARBOX_VERSION="${PROJECT_VERSION}")
+shearbox_unity(shearbox_server)  # CMakeLists.txt says why

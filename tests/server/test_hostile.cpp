@@ -18,7 +18,9 @@ bool is_problem_4xx(const httplib::Result& r) {
   const json doc = json::parse(r->body, nullptr, false);
   CHECK_FALSE(doc.is_discarded());
   CHECK(doc.contains("type"));
-  CHECK(doc.value("status", 0) == r->status);
+  // at(), not value("status", 0): GCC 12 at -O3 sees a null dereference in value()'s inlined
+  // body when this file is unity-built with the others (a false positive of -Wnull-dereference).
+  CHECK((doc.contains("status") && doc.at("status") == r->status));
   return r->status >= 400 && r->status < 500;
 }
 
