@@ -72,7 +72,7 @@ endif()
 # Unity builds for the targets whose compile time is the headers' (cpp-httplib, nlohmann-json,
 # spdlog, doctest), not their own code: each source re-parsed them and re-instantiated the same
 # json templates. Batches of 6, so the service's 12 sources still make two jobs for the two cores.
-# Measured 2026-12-16, Release: the service's sources took ~66 CPU-s as two unity files against
+# Measured 2026-12-16, Release: the service's sources took 79 CPU-s as two unity files against
 # ~140 CPU-s one by one. Not for the engine or the analyses: their files are few and their own
 # code is the compile time, and the engine's object code stays as it was measured. Off with
 # -DSHEARBOX_UNITY=OFF (for editing one service file and rebuilding only it).
