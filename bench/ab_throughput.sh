@@ -7,9 +7,9 @@
 #
 # Runs PAIRS pairs back to back, the two builds in alternating order (old first in odd pairs, new
 # first in even ones). On the Skylake-SP machine of 2026-12-16 the first run of a back-to-back pair
-# was the faster by about 6 % whichever build it was, so an A/B in one order measures the order as
-# much as the change; the two orders' medians are printed apart, and a change is seen only if both
-# agree. Pass --state FILE so every run shears the same grown packing (the first run grows it).
+# was at times the faster by 5-6 % whichever build it was (docs/BENCHMARKS.md), so an A/B in one
+# order can measure the order as much as the change; the two orders' medians are printed apart,
+# and a change is seen only if both agree. Pass --state FILE so every run shears the same grown packing (the first run grows it).
 # With --threads 1 the runs are pinned to core 0 (taskset, if present).
 # Prints per pair the two rates and new/old, then the median new/old for each order and overall.
 set -euo pipefail

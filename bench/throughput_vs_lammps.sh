@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Engine throughput against LAMMPS in the same run (docs/BENCHMARKS.md): 1 000, 4 000, 10 000 and
-# 40 000 disks, 1 and 2 threads / MPI ranks, interleaved so both see the same machine.
+# 40 000 disks, 1 and 2 threads / MPI ranks, interleaved so both see the same machine (back to
+# back, shearbox runs first in odd reps and LAMMPS first in even ones).
 #
 #   bench/throughput_vs_lammps.sh BUILD_DIR SCRATCH [REPS]
 #   SIZES="10000" bench/throughput_vs_lammps.sh ...   (a subset of the sizes)
@@ -92,9 +93,12 @@ for n in ${SIZES:-1000 4000 10000 40000}; do
       s=$(( t == 1 ? steps : 2 * steps ))
       if [ "$t" = 1 ] && [ "${CONCURRENT:-0}" = 1 ]; then
         read -r a b < <(side_by_side "$n" "$s")
-      else
+      elif ((r % 2)); then
         a=$(ours_rate "$n" "$t" "$s")
         b=$(lammps_rate "$n" "$t" "$s")
+      else  # back to back in the other order in even reps (docs/BENCHMARKS.md, two builds)
+        b=$(lammps_rate "$n" "$t" "$s")
+        a=$(ours_rate "$n" "$t" "$s")
       fi
       echo "$n $t $r $a $b $(python3 -c "print('%.2f' % ($a / $b))")"
     done
