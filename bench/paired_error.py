@@ -11,13 +11,16 @@ trajectories part (a granular shear is chaotic: two settings never follow one pa
 
     bench/paired_error.py build/shearbox OUT [--seeds 5] [--jobs 2] [--report-only]
         [--extend 10 --extend-presets D --extend-variants default]
-        [--variants default,safety0.8] [--stored-references docs/study/paired.csv]
+        [--variants default,safety0.8] [--stored-references docs/study/paired.csv
+        [--run-missing-references 9]]
 
 --stored-references takes each reference's figures from an earlier study's paired.csv instead of
 running it again (a D reference costs ~840 CPU-s on the EPYC). That is valid only while the
 binary shears every specimen exactly as the one that made the CSV did, so the default of every
 seed is run as well, and the report refuses a seed whose default differs from the stored
-default's figures in any bit.
+default's figures in any bit. --run-missing-references N runs, beside the stored ones, the
+references of the seeds up to N that the stored study lacks (more pairs against the reference
+where a bound is close to its limit); without it those seeds are compared with the default only.
 
 Writes OUT/paired.md and OUT/paired.csv. Resumable: a case whose result.json exists is not run
 again. Standard library only.
@@ -185,7 +188,9 @@ def report(out_dir, all_cases, stored=None):
                 continue
             key = (c["preset"], c["seed"])
             if key not in defaults:
-                continue  # a seed the stored study did not run: compared with the default only
+                # A seed the stored study did not run: its own reference if it was run
+                # (--run-missing-references), else compared with the default only.
+                continue
             if any(mine[k] != defaults[key][k] for k in KEYS):
                 raise SystemExit(f"{c['name']}: {[mine[k] for k in KEYS]} differs from the stored "
                                  f"default {[defaults[key][k] for k in KEYS]}: this binary does "
@@ -288,7 +293,12 @@ def report(out_dir, all_cases, stored=None):
         lines.append("The references are stored figures (--stored-references): their CPU s were "
                      "measured on the machine of that study and compare with the other rows only "
                      "if this run's machine is the same. Every default reproduced its stored "
-                     "figures bit for bit.")
+                     "figures bit for bit." + (
+                         " The references of seeds the stored study lacks were run here "
+                         "(--run-missing-references)." if any(
+                             c["variant"] == "reference" and
+                             (c["preset"], c["seed"]) not in stored[0] and m.get(c["name"])
+                             for c in all_cases) else ""))
     if rows:
         with open(os.path.join(out_dir, "paired.csv"), "w", newline="") as f:
             fields = sorted({k for r in rows for k in r})
@@ -377,6 +387,8 @@ def main():
                    help="comma-separated subset of the settings (the default always runs)")
     a.add_argument("--stored-references", default="",
                    help="an earlier paired.csv whose reference figures are used instead of runs")
+    a.add_argument("--run-missing-references", type=int, default=0, metavar="N",
+                   help="with --stored-references: run the references of seeds <= N it lacks")
     a.add_argument("--report-only", action="store_true")
     o = a.parse_args()
     os.makedirs(o.out, exist_ok=True)
@@ -387,7 +399,10 @@ def main():
                       [v for v in o.extend_variants.split(",") if v], variants)
     stored = stored_references(o.stored_references) if o.stored_references else None
     if not o.report_only:
-        to_run = [c for c in all_cases if not (stored and c["variant"] == "reference")]
+        def stored_or_skipped(c):
+            return stored and c["variant"] == "reference" and (
+                (c["preset"], c["seed"]) in stored[0] or c["seed"] > o.run_missing_references)
+        to_run = [c for c in all_cases if not stored_or_skipped(c)]
         with ThreadPoolExecutor(o.jobs) as pool:
             list(pool.map(lambda c: run_case(o.binary, o.out, c), to_run))
     report(o.out, all_cases, stored)
