@@ -189,7 +189,11 @@ def report(out_dir, all_cases, stored=None):
             key = (c["preset"], c["seed"])
             if key not in defaults:
                 # A seed the stored study did not run: its own reference if it was run
-                # (--run-missing-references), else compared with the default only.
+                # (--run-missing-references), which must shear the default's specimen, else
+                # compared with the default only.
+                ref_name = f"pair-{c['preset']}-s{c['seed']}-reference"
+                if m.get(ref_name) and porosity(out_dir, ref_name) != porosity(out_dir, c["name"]):
+                    raise SystemExit(f"{ref_name}: not the default's specimen")
                 continue
             if any(mine[k] != defaults[key][k] for k in KEYS):
                 raise SystemExit(f"{c['name']}: {[mine[k] for k in KEYS]} differs from the stored "

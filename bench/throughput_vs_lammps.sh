@@ -96,7 +96,7 @@ for n in ${SIZES:-1000 4000 10000 40000}; do
       elif ((r % 2)); then
         a=$(ours_rate "$n" "$t" "$s")
         b=$(lammps_rate "$n" "$t" "$s")
-      else  # back to back in the other order in even reps (docs/BENCHMARKS.md, two builds)
+      else  # back to back in the other order in even reps (docs/BENCHMARKS.md, "Comparing two builds")
         b=$(lammps_rate "$n" "$t" "$s")
         a=$(ours_rate "$n" "$t" "$s")
       fi
