@@ -5,36 +5,68 @@
 #   bench/ab_throughput.sh /tmp/old/engine_throughput build/bench/engine_throughput 8 \
 #       --particles 10000 --threads 1 --steps 3000 --state /tmp/p10k.state
 #
-# Runs PAIRS pairs back to back, the two builds in alternating order (old first in odd pairs, new
-# first in even ones). On the Skylake-SP machine of 2026-12-16 the first run of a back-to-back pair
-# was at times the faster by 5-6 % whichever build it was (docs/BENCHMARKS.md), so an A/B in one
-# order can measure the order as much as the change; the two orders' medians are printed apart,
-# and a change is seen only if both agree. Pass --state FILE so every run shears the same grown packing (the first run grows it).
-# With --threads 1 the runs are pinned to core 0 (taskset, if present).
+# Runs PAIRS (even) pairs back to back, the two builds in alternating order (old first in odd
+# pairs, new first in even ones). On the Skylake-SP machine of 2026-12-16, in two of four
+# comparisons, the first run of a back-to-back pair was the faster by ~6 % whichever build it was
+# (docs/BENCHMARKS.md), so an A/B in one order can measure the order as much as the change; the
+# two orders' medians are printed apart, and a change is seen only if both agree. Pass --state FILE so every run shears
+# the same grown packing: an untimed first run of the old build grows it if the file is missing.
+# One-thread runs (no --threads, or --threads 1) are pinned to core 0 (taskset, if present).
 # Prints per pair the two rates and new/old, then the median new/old for each order and overall.
 set -euo pipefail
-if [ $# -lt 3 ]; then
-  sed -n '2,14p' "$0"
+usage() {
+  sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'
   exit 2
-fi
+}
+[ $# -ge 3 ] || usage
 old="$1"
 new="$2"
 pairs="$3"
 shift 3
+if ! [[ $pairs =~ ^[1-9][0-9]*$ ]] || ((pairs % 2)); then
+  echo "PAIRS must be a positive even number, not '$pairs'" >&2
+  exit 2
+fi
+for b in "$old" "$new"; do
+  [ -x "$b" ] || {
+    echo "not an executable: $b" >&2
+    exit 2
+  }
+done
+threads=1
+args=("$@")
+for ((k = 0; k + 1 < ${#args[@]}; ++k)); do
+  [ "${args[k]}" = --threads ] && threads=${args[k + 1]}
+done
 pin=()
-if command -v taskset >/dev/null && [[ " $* " == *" --threads 1 "* ]]; then pin=(taskset -c 0); fi
-rate() {
-  "${pin[@]}" "$1" "${@:2}" 2>&1 | awk -F= '/particle_steps_per_s/{print $2}'
+if command -v taskset >/dev/null && [ "$threads" = 1 ]; then pin=(taskset -c 0); fi
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+rate() {  # rate BINARY -> particle-steps/s of its timed shearing; its output shown on failure
+  local r
+  if ! "${pin[@]}" "$1" "${args[@]}" >"$log" 2>&1; then
+    echo "$1 failed:" >&2
+    cat "$log" >&2
+    exit 1
+  fi
+  r=$(awk -F= '/particle_steps_per_s/{print $2}' "$log")
+  [ -n "$r" ] || {
+    echo "$1 printed no particle_steps_per_s:" >&2
+    cat "$log" >&2
+    exit 1
+  }
+  echo "$r"
 }
+rate "$old" >/dev/null  # untimed: grows the --state packing if needed, warms the caches
 ratios=()
 for p in $(seq 1 "$pairs"); do
   if ((p % 2)); then
-    a=$(rate "$old" "$@")
-    b=$(rate "$new" "$@")
+    a=$(rate "$old")
+    b=$(rate "$new")
     order="old first"
   else
-    b=$(rate "$new" "$@")
-    a=$(rate "$old" "$@")
+    b=$(rate "$new")
+    a=$(rate "$old")
     order="new first"
   fi
   r=$(awk -v a="$a" -v b="$b" 'BEGIN{printf "%.4f", b / a}')
@@ -46,8 +78,7 @@ import sys, statistics as st
 rows = [line.strip().split(":") for line in sys.stdin if line.strip()]
 odd = [float(r) for p, r in rows if int(p) % 2]
 even = [float(r) for p, r in rows if not int(p) % 2]
-both = odd + even
-fmt = lambda v: ("%.3f" % st.median(v)) if v else "-"
+fmt = lambda v: "%.3f" % st.median(v)
 print("median new/old: old first %s (%d), new first %s (%d), all %s (%d)"
-      % (fmt(odd), len(odd), fmt(even), len(even), fmt(both), len(both)))
+      % (fmt(odd), len(odd), fmt(even), len(even), fmt(odd + even), len(rows)))
 '

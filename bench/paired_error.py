@@ -207,7 +207,7 @@ def report(out_dir, all_cases, stored=None):
     for preset in ("D", "I"):
         for variant in list(VARIANTS) + ["reference"]:
             diffs = {k: [] for k in KEYS}
-            cpu = []
+            cpu, stored_cpu = [], []
             for c in all_cases:
                 if c["preset"] != preset or c["variant"] != variant:
                     continue
@@ -222,11 +222,17 @@ def report(out_dir, all_cases, stored=None):
                 if ref is not None and variant != "reference" and \
                         porosity(out_dir, c["name"]) != porosity(out_dir, same):
                     raise SystemExit(f"{c['name']}: not the reference's specimen")
-                cpu.append(mine["cpu_s"])
+                # Where the reference's figures come from: a stored study (its CPU s from that
+                # study's machine) or a run in OUT.
+                ref_source = "stored" if stored and (preset, c["seed"]) in stored[1] else "run"
+                if variant != "reference" or ref_source == "run":
+                    cpu.append(mine["cpu_s"])
+                else:
+                    stored_cpu.append(mine["cpu_s"])
                 if ref is None:
                     continue
                 row = {"preset": preset, "variant": variant, "seed": c["seed"],
-                       "cpu_s": mine["cpu_s"], "ref_cpu_s": ref["cpu_s"],
+                       "cpu_s": mine["cpu_s"], "ref_cpu_s": ref["cpu_s"], "ref_source": ref_source,
                        "quasi_static_mismatch": mine["quasi_static_mismatch"]}
                 for k in KEYS:
                     row[k] = mine[k]
@@ -236,6 +242,9 @@ def report(out_dir, all_cases, stored=None):
                         row["err_" + k] = mine[k] - ref[k]
                 rows.append(row)
             n = len(diffs[KEYS[0]])
+            # The reference row's CPU: of the references run here if there are any, else of the
+            # stored ones; never a median over two machines.
+            cpu = cpu or stored_cpu
             if not cpu:
                 continue
             cpu_med = sorted(cpu)[len(cpu) // 2]
@@ -298,10 +307,11 @@ def report(out_dir, all_cases, stored=None):
                      "measured on the machine of that study and compare with the other rows only "
                      "if this run's machine is the same. Every default reproduced its stored "
                      "figures bit for bit." + (
-                         " The references of seeds the stored study lacks were run here "
-                         "(--run-missing-references)." if any(
+                         " The references of seeds the stored study lacks are runs in OUT "
+                         "(--run-missing-references), and the reference row's CPU s is theirs "
+                         "alone." if any(
                              c["variant"] == "reference" and
-                             (c["preset"], c["seed"]) not in stored[0] and m.get(c["name"])
+                             (c["preset"], c["seed"]) not in stored[1] and m.get(c["name"])
                              for c in all_cases) else ""))
     if rows:
         with open(os.path.join(out_dir, "paired.csv"), "w", newline="") as f:
@@ -395,6 +405,9 @@ def main():
                    help="with --stored-references: run the references of seeds <= N it lacks")
     a.add_argument("--report-only", action="store_true")
     o = a.parse_args()
+    if o.run_missing_references and not o.stored_references:
+        a.error("--run-missing-references needs --stored-references (without it every reference "
+                "runs)")
     os.makedirs(o.out, exist_ok=True)
     variants = {v for v in o.variants.split(",") if v}
     if variants:
@@ -405,7 +418,7 @@ def main():
     if not o.report_only:
         def stored_or_skipped(c):
             return stored and c["variant"] == "reference" and (
-                (c["preset"], c["seed"]) in stored[0] or c["seed"] > o.run_missing_references)
+                (c["preset"], c["seed"]) in stored[1] or c["seed"] > o.run_missing_references)
         to_run = [c for c in all_cases if not stored_or_skipped(c)]
         with ThreadPoolExecutor(o.jobs) as pool:
             list(pool.map(lambda c: run_case(o.binary, o.out, c), to_run))

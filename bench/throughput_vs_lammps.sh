@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Engine throughput against LAMMPS in the same run (docs/BENCHMARKS.md): 1 000, 4 000, 10 000 and
-# 40 000 disks, 1 and 2 threads / MPI ranks, interleaved so both see the same machine (back to
-# back, shearbox runs first in odd reps and LAMMPS first in even ones).
+# 40 000 disks, 1 and 2 threads / MPI ranks, interleaved so both see the same machine. Back to
+# back, shearbox runs first in odd reps and LAMMPS first in even ones (so REPS >= 2 for both
+# orders); with CONCURRENT=1 the 1-thread rows run side by side instead.
 #
 #   bench/throughput_vs_lammps.sh BUILD_DIR SCRATCH [REPS]
 #   SIZES="10000" bench/throughput_vs_lammps.sh ...   (a subset of the sizes)
