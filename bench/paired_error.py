@@ -127,6 +127,12 @@ def stored_references(path):
     return refs, defaults
 
 
+def stored_seed(stored, preset, seed):
+    """Whether the stored study (--stored-references) gives this seed's reference: it ran its
+    default there, which this binary must reproduce."""
+    return bool(stored) and (preset, seed) in stored[1]
+
+
 def against_default(out_dir, all_cases, m):
     """Each setting minus the default on the same specimen: needs no reference, so it can use
     every seed that ran. A setting that changes nothing numerically but the bits (safety0.5001)
@@ -187,7 +193,7 @@ def report(out_dir, all_cases, stored=None):
             if c["variant"] != "default" or mine is None:
                 continue
             key = (c["preset"], c["seed"])
-            if key not in defaults:
+            if not stored_seed(stored, *key):
                 # A seed the stored study did not run: its own reference if it was run
                 # (--run-missing-references), which must shear the default's specimen, else
                 # compared with the default only.
@@ -224,7 +230,7 @@ def report(out_dir, all_cases, stored=None):
                     raise SystemExit(f"{c['name']}: not the reference's specimen")
                 # Where the reference's figures come from: a stored study (its CPU s from that
                 # study's machine) or a run in OUT.
-                ref_source = "stored" if stored and (preset, c["seed"]) in stored[1] else "run"
+                ref_source = "stored" if stored_seed(stored, preset, c["seed"]) else "run"
                 if variant != "reference" or ref_source == "run":
                     cpu.append(mine["cpu_s"])
                 else:
@@ -311,7 +317,7 @@ def report(out_dir, all_cases, stored=None):
                          "(--run-missing-references), and the reference row's CPU s is theirs "
                          "alone." if any(
                              c["variant"] == "reference" and
-                             (c["preset"], c["seed"]) not in stored[1] and m.get(c["name"])
+                             not stored_seed(stored, c["preset"], c["seed"]) and m.get(c["name"])
                              for c in all_cases) else ""))
     if rows:
         with open(os.path.join(out_dir, "paired.csv"), "w", newline="") as f:
@@ -417,8 +423,8 @@ def main():
     stored = stored_references(o.stored_references) if o.stored_references else None
     if not o.report_only:
         def stored_or_skipped(c):
-            return stored and c["variant"] == "reference" and (
-                (c["preset"], c["seed"]) in stored[1] or c["seed"] > o.run_missing_references)
+            return bool(stored) and c["variant"] == "reference" and (
+                stored_seed(stored, c["preset"], c["seed"]) or c["seed"] > o.run_missing_references)
         to_run = [c for c in all_cases if not stored_or_skipped(c)]
         with ThreadPoolExecutor(o.jobs) as pool:
             list(pool.map(lambda c: run_case(o.binary, o.out, c), to_run))
