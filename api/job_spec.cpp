@@ -159,6 +159,11 @@ const std::vector<std::string>& preset_names() {
   return names;
 }
 
+std::optional<double> shipped_shear_time_step_safety(double dmax_over_dmin) {
+  if (dmax_over_dmin >= kShearSafetyMinSizeRatio) return kShippedShearTimeStepSafety;
+  return std::nullopt;
+}
+
 JobSpec preset_spec(const std::string& name) {
   for (const PresetRow& p : kPresets) {
     if (name != p.name) continue;
@@ -166,6 +171,7 @@ JobSpec preset_spec(const std::string& name) {
     s.preset = name;
     s.label = std::string("preset ") + p.name;
     s.specimen.dmax_over_dmin = p.ratio;
+    s.numerics.shear_time_step_safety = shipped_shear_time_step_safety(p.ratio);
     s.specimen.consolidation_friction = p.mu_p;
     s.test.normal_stress_kPa = p.sigma_kPa;
     return s;
@@ -291,6 +297,10 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
   if (!request.contains(json::json_pointer("/analysis/snapshots_mm")))
     std::erase_if(spec.analysis.snapshots_mm,
                   [&](double u) { return u > spec.test.max_displacement_mm; });
+  // The shearing stage's safety follows the size ratio (job_spec.hpp, docs/NUMERICS.md §1).
+  if (!request.contains(json::json_pointer("/numerics/shear_time_step_safety")))
+    spec.numerics.shear_time_step_safety =
+        shipped_shear_time_step_safety(spec.specimen.dmax_over_dmin);
 
   // Cross-field rules and hard limits.
   const SpecimenSpec& sp = spec.specimen;

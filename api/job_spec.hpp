@@ -46,11 +46,23 @@ struct TestSpec {
   double record_interval_mm = 0.05;
 };
 
+// The shipped shearing-stage safety and the size ratio from which it applies (docs/NUMERICS.md
+// §1): the paired error study (docs/BENCHMARKS.md) chose 0.8 for the shearing stage, and at
+// dmax/dmin < 2 the packings order, hold more stiff contacts per disk than the step estimate's
+// pair, and heat or stop at 0.7-0.8, so below the ratio the shearing stage keeps 0.5.
+inline constexpr double kShippedShearTimeStepSafety = 0.8;
+inline constexpr double kShearSafetyMinSizeRatio = 2.0;
+// The shipped shearing safety for a size ratio: kShippedShearTimeStepSafety, or none (the
+// shearing stage takes time_step_safety) below kShearSafetyMinSizeRatio.
+std::optional<double> shipped_shear_time_step_safety(double dmax_over_dmin);
+
 struct NumericsSpec {
   double time_step_safety = 0.5;
-  // When given, the shearing stage runs at this safety and time_step_safety applies to
-  // generation and consolidation only (a cached specimen is reused across it).
-  std::optional<double> shear_time_step_safety;
+  // The shearing stage's safety; time_step_safety then applies to generation and consolidation
+  // only (a cached specimen is reused across it). null: the same as time_step_safety. When a
+  // request does not give it, it is shipped_shear_time_step_safety(dmax_over_dmin) (0.8 at the
+  // default ratio 3), and the normalised spec carries the value that runs.
+  std::optional<double> shear_time_step_safety = kShippedShearTimeStepSafety;
   double threads = 0;  // integer-valued; 0 = automatic_threads()
 };
 

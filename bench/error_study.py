@@ -27,12 +27,15 @@ from concurrent.futures import ThreadPoolExecutor
 # height, as the full box's 28 mm window is half of 56 mm. [choice] docs/BENCHMARKS.md says why.
 STUDY_BOX = {"specimen.box_length_mm": 44, "specimen.box_height_mm": 28,
              "analysis.window_height_mm": 14, "numerics.threads": 1}
+# In both, the shearing stage follows numerics.time_step_safety (null), as every stage did when
+# this study ran (the shipped shearing default is 0.8 since; docs/NUMERICS.md §1): varying
+# time_step_safety then varies the whole run's step, and the stored figures stay reproducible.
 # The reference: small step, slow shear, fine records (issue: safety small, I = 1e-4).
 REFERENCE = {"test.inertial_number": 1e-4, "numerics.time_step_safety": 0.25,
-             "test.record_interval_mm": 0.025}
+             "numerics.shear_time_step_safety": "null", "test.record_interval_mm": 0.025}
 # Everything is varied from this point, one factor at a time.
 BASE = {"test.inertial_number": 1e-3, "numerics.time_step_safety": 0.5,
-        "test.record_interval_mm": 0.05}
+        "numerics.shear_time_step_safety": "null", "test.record_interval_mm": 0.05}
 
 
 def cases():

@@ -40,7 +40,10 @@ from error_study import BASE, KEYS, LIMITS, STUDY_BOX, metrics, panel, run_case 
 # specimen: consolidation keeps the base's safety 0.5.
 REFERENCE_SHEAR = {"test.inertial_number": 1e-4, "numerics.shear_time_step_safety": 0.25,
                    "test.record_interval_mm": 0.025}
-# The settings compared with it; "default" is the shipped one.
+# The settings compared with it. "default" is the base of error_study (I 1e-3, safety 0.5 in
+# every stage): the shipped setting until the shearing stage's default became 0.8 (the
+# "safety0.8" variant), decided from this study's figures; it stays the study's baseline, so the
+# stored studies remain reproducible and it still consolidates the specimen the others shear.
 VARIANTS = {
     "default": {},
     "I5e-4": {"test.inertial_number": 5e-4},

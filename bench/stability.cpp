@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
       const JobSpec spec = parse_job_spec(r);
       DirectShearSetup setup = to_setup(spec);
       setup.time_step_safety = s;
+      setup.shear_time_step_safety = 0.0;  // every stage at s, as in docs/STABILITY.md §1
       const auto t0 = std::chrono::steady_clock::now();
       Outcome o;
       try {

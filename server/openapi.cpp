@@ -82,8 +82,9 @@ json job_spec_schema() {
       {"minimum", 0.05},
       {"maximum", 1},
       {"description",
-       "when given, the shearing stage's time-step safety; time_step_safety then applies to "
-       "generation and consolidation only"}};
+       "the shearing stage's time-step safety (time_step_safety applies to generation and "
+       "consolidation); null: the same as time_step_safety. Default: 0.8 when "
+       "specimen.dmax_over_dmin >= 2, else null (docs/NUMERICS.md §1)"}};
   groups["analysis"]["properties"]["snapshots_mm"] = {
       {"type", "array"},
       {"maxItems", 32},

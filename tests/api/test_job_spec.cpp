@@ -94,19 +94,52 @@ TEST_CASE("hard limits: particle count and run time, with the limit named") {
   CHECK(estimated_particle_steps(parse_job_spec(json::object())) < JobLimits{}.max_particle_steps);
 }
 
-TEST_CASE("a shearing-stage time-step safety: absent by default, validated, passed on") {
+TEST_CASE("a shearing-stage time-step safety: 0.8 from size ratio 2, null follows, validated") {
   const JobSpec s = parse_job_spec(json::object());
-  CHECK_FALSE(s.numerics.shear_time_step_safety.has_value());
-  CHECK(to_setup(s).shear_time_step_safety == 0.0);
-  CHECK(to_json(s)["numerics"]["shear_time_step_safety"].is_null());
+  CHECK(s.numerics.shear_time_step_safety == 0.8);
+  CHECK(to_setup(s).shear_time_step_safety == 0.8);
+  CHECK(to_setup(s).time_step_safety == 0.5);
+  CHECK(to_json(s)["numerics"]["shear_time_step_safety"] == 0.8);
+  // Below the size ratio 2 the shipped shearing stage keeps time_step_safety (ordered packings
+  // heat at 0.8, docs/NUMERICS.md §1): for the 1.1 presets and for a request's own ratio.
+  CHECK(parse_job_spec({{"preset", "D"}}).numerics.shear_time_step_safety == 0.8);
+  CHECK(preset_spec("D").numerics.shear_time_step_safety == 0.8);
+  for (const char* p : {"B", "E", "F", "H", "J"}) {
+    CHECK_FALSE(preset_spec(p).numerics.shear_time_step_safety.has_value());
+    CHECK(to_setup(parse_job_spec({{"preset", p}})).shear_time_step_safety == 0.0);
+  }
+  CHECK_FALSE(parse_job_spec({{"specimen", {{"dmax_over_dmin", 1.99}}}})
+                  .numerics.shear_time_step_safety.has_value());
+  CHECK(parse_job_spec({{"specimen", {{"dmax_over_dmin", 2.0}}}})
+            .numerics.shear_time_step_safety == 0.8);
+  CHECK(parse_job_spec({{"preset", "F"}, {"specimen", {{"dmax_over_dmin", 3.0}}}})
+            .numerics.shear_time_step_safety == 0.8);
+  CHECK(parse_job_spec({{"preset", "F"}, {"numerics", {{"shear_time_step_safety", 0.9}}}})
+            .numerics.shear_time_step_safety == 0.9);
+  // The normalised spec carries the resolved value, so a stored spec runs the same again.
+  const JobSpec f11 = parse_job_spec({{"preset", "F"}});
+  CHECK(to_json(f11)["numerics"]["shear_time_step_safety"].is_null());
+  CHECK_FALSE(parse_job_spec(to_json(f11)).numerics.shear_time_step_safety.has_value());
+  // null: the shearing stage takes time_step_safety (what a job stored before the 0.8 default
+  // meant), and it survives the round trip through the stored spec.
+  const JobSpec n = parse_job_spec({{"numerics", {{"shear_time_step_safety", nullptr}}}});
+  CHECK_FALSE(n.numerics.shear_time_step_safety.has_value());
+  CHECK(to_setup(n).shear_time_step_safety == 0.0);
+  CHECK(to_json(n)["numerics"]["shear_time_step_safety"].is_null());
+  CHECK_FALSE(parse_job_spec(to_json(n)).numerics.shear_time_step_safety.has_value());
   const JobSpec f = parse_job_spec({{"numerics", {{"shear_time_step_safety", 0.25}}}});
   CHECK(to_setup(f).shear_time_step_safety == 0.25);
   CHECK(to_setup(f).time_step_safety == 0.5);
   CHECK(parse_job_spec(to_json(f)).numerics.shear_time_step_safety == 0.25);
-  // The run-time limit counts the shearing stage at its own step: half the step, ~twice the work.
-  const double ratio = estimated_particle_steps(f) / estimated_particle_steps(s);
-  CHECK(ratio > 1.5);
-  CHECK(ratio < 2.0);
+  // The run-time limit counts the shearing stage at its own step: its work goes as 1/safety
+  // (generation and consolidation are shared), so the differences of the estimates at 0.25,
+  // 0.5 (null) and 0.8 stand as (1/0.25 - 1/0.8) : (1/0.5 - 1/0.8) = 2.75 : 0.75.
+  const double e08 = estimated_particle_steps(s), e05 = estimated_particle_steps(n),
+               e025 = estimated_particle_steps(f);
+  CHECK(e025 > e05);
+  CHECK(e05 > e08);
+  CHECK((e025 - e08) / (e05 - e08) == doctest::Approx(2.75 / 0.75).epsilon(1e-9));
+  CHECK(e025 / e08 < 0.8 / 0.25);
   CHECK(names(errors_of({{"numerics", {{"shear_time_step_safety", 0.01}}}}),
               "/numerics/shear_time_step_safety", "[0.05, 1]"));
   CHECK(names(errors_of({{"numerics", {{"shear_time_step_safety", "fine"}}}}),

@@ -120,7 +120,10 @@ TEST_CASE("a shearing-stage change reuses the specimen, a specimen change does n
 }
 
 TEST_CASE("a shearing-stage time-step safety shears the same specimen at a finer step") {
-  const DirectShearSetup base = small_setup(0.3);
+  const DirectShearSetup shipped = small_setup(0.3);  // shears at 0.8 (size ratio 3)
+  REQUIRE(shipped.shear_time_step_safety == 0.8);
+  DirectShearSetup base = shipped;  // shears at the consolidation's own safety, 0.5
+  base.shear_time_step_safety = 0.0;
   const auto coarse = run_direct_shear(base, {});
   DirectShearSetup same = base;  // the consolidation's own safety, given again: nothing changes
   same.shear_time_step_safety = base.time_step_safety;
@@ -128,10 +131,16 @@ TEST_CASE("a shearing-stage time-step safety shears the same specimen at a finer
   DirectShearSetup fine = base;
   fine.shear_time_step_safety = 0.25;
   const auto finer = run_direct_shear(fine, {});
+  const auto coarser = run_direct_shear(shipped, {});
   REQUIRE(coarse);
   REQUIRE(again);
   REQUIRE(finer);
+  REQUIRE(coarser);
   check_same_records(*coarse, *again);
+  // The shipped 0.8: the same specimen, 0.5/0.8 of the shearing steps.
+  CHECK(coarser->specimen.porosity == coarse->specimen.porosity);
+  CHECK(static_cast<double>(coarser->shear_steps) / static_cast<double>(coarse->shear_steps) ==
+        doctest::Approx(0.625).epsilon(0.1));
   // The same specimen (consolidation untouched), sheared with about half the step: the shear
   // stage takes about twice the steps and the last step is about half.
   CHECK(finer->specimen.porosity == coarse->specimen.porosity);

@@ -54,6 +54,7 @@ End run_request(const json& request, json* parameters = nullptr, json* problem =
 
 TEST_CASE("past the stable step the run ends in numerical_instability, not in numbers") {
   DirectShearSetup setup = to_setup(parse_job_spec(small_d(0.6)));
+  setup.shear_time_step_safety = 0.0;  // every stage at time_step_safety
   setup.time_step_safety = 2.0;  // twice the engine's own bound (the request range stops at 1)
   CHECK_THROWS_AS(run_direct_shear(setup, RunControl{}), NumericalInstability);
   setup.time_step_safety = 1.0;  // at the bound the energy still balances
