@@ -110,8 +110,8 @@ TEST_CASE("a shearing-stage time-step safety: 0.8 from size ratio 2, null follow
   }
   CHECK_FALSE(parse_job_spec({{"specimen", {{"dmax_over_dmin", 1.99}}}})
                   .numerics.shear_time_step_safety.has_value());
-  CHECK(parse_job_spec({{"specimen", {{"dmax_over_dmin", 2.0}}}})
-            .numerics.shear_time_step_safety == 0.8);
+  CHECK(parse_job_spec({{"specimen", {{"dmax_over_dmin", 2.0}}}}).numerics.shear_time_step_safety ==
+        0.8);
   CHECK(parse_job_spec({{"preset", "F"}, {"specimen", {{"dmax_over_dmin", 3.0}}}})
             .numerics.shear_time_step_safety == 0.8);
   CHECK(parse_job_spec({{"preset", "F"}, {"numerics", {{"shear_time_step_safety", 0.9}}}})
