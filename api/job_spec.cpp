@@ -70,7 +70,9 @@ const std::vector<Field>& fields() {
       SB_FIELD("/test/record_interval_mm", "mm", 0.005, 1, false, "displacement between records",
                test.record_interval_mm),
       SB_FIELD("/numerics/time_step_safety", "", 0.05, 1, false,
-               "time step as a fraction of the damped critical step (docs/NUMERICS.md)",
+               "time step as a fraction of the damped critical step (docs/NUMERICS.md); "
+               "generation and consolidation, and shearing too when shear_time_step_safety is "
+               "null or, in a request, when this field is given without it",
                numerics.time_step_safety),
       SB_FIELD("/numerics/threads", "", 0, 64, true,
                "engine threads for this job; 0 = automatic (one per 4000 particles, at least 1, "
@@ -297,10 +299,15 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
   if (!request.contains(json::json_pointer("/analysis/snapshots_mm")))
     std::erase_if(spec.analysis.snapshots_mm,
                   [&](double u) { return u > spec.test.max_displacement_mm; });
-  // The shearing stage's safety follows the size ratio (job_spec.hpp, docs/NUMERICS.md §1).
+  // The shearing stage's safety when not given (job_spec.hpp, docs/NUMERICS.md §1): a request
+  // that gives time_step_safety alone sets every stage's step with it, as that field did before
+  // the shearing stage had a default of its own (and as every stored spec of that time means);
+  // otherwise the shipped value for the size ratio.
   if (!request.contains(json::json_pointer("/numerics/shear_time_step_safety")))
     spec.numerics.shear_time_step_safety =
-        shipped_shear_time_step_safety(spec.specimen.dmax_over_dmin);
+        request.contains(json::json_pointer("/numerics/time_step_safety"))
+            ? std::nullopt
+            : shipped_shear_time_step_safety(spec.specimen.dmax_over_dmin);
 
   // Cross-field rules and hard limits.
   const SpecimenSpec& sp = spec.specimen;

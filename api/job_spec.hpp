@@ -59,10 +59,12 @@ std::optional<double> shipped_shear_time_step_safety(double dmax_over_dmin);
 struct NumericsSpec {
   double time_step_safety = 0.5;
   // The shearing stage's safety; time_step_safety then applies to generation and consolidation
-  // only (a cached specimen is reused across it). null: the same as time_step_safety. When a
-  // request does not give it, it is shipped_shear_time_step_safety(dmax_over_dmin) (0.8 at the
-  // default ratio 3), and the normalised spec carries the value that runs.
-  std::optional<double> shear_time_step_safety = kShippedShearTimeStepSafety;
+  // only (a cached specimen is reused across it). null: the same as time_step_safety.
+  // parse_job_spec and preset_spec resolve it when a request does not give it (to
+  // shipped_shear_time_step_safety(dmax_over_dmin), or null when the request gives
+  // time_step_safety alone), so a normalised spec carries the value that runs; a spec built in
+  // code without them shears at time_step_safety.
+  std::optional<double> shear_time_step_safety;
   double threads = 0;  // integer-valued; 0 = automatic_threads()
 };
 

@@ -1,6 +1,8 @@
 // The numerical stability suite's long runs (docs/STABILITY.md):
 //   stability safety   - time-step safety swept past the stable bound on a small preset-D box
 //   stability extreme  - extreme but valid specs: each finishes or fails with a typed error
+//   stability ratio [S] - the shearing stage at safety 0.8 and 0.5 by size ratio (the rule of
+//                        docs/NUMERICS.md §1), seeds 1..S (3), on a small preset-D box
 //   stability fuzz N   - N random specs within the valid ranges (fixed seeds 1..N)
 // Every case prints one line: outcome, the figures or the typed error, wall time.
 #include <algorithm>
@@ -45,12 +47,19 @@ Outcome run_case(const json& request, const JobLimits& limits = {}) {
     o = {"invalid_spec", e.errors().front().pointer + ": " + e.errors().front().message};
   } catch (const JobFailed& e) {
     const json& p = e.problem();
-    std::string d =
-        !p.contains("quantity")
-            ? p.value("detail", std::string())
-            : p.value("quantity", std::string()) + " " +
-                  (p.contains("value") ? std::to_string(p["value"].get<double>()) : "") +
-                  " limit " + (p.contains("limit") ? std::to_string(p["limit"].get<double>()) : "");
+    // Plain lookups, not json::value(): GCC 12 warns of a null dereference inside value()'s
+    // inlined string conversion here (-Wnull-dereference), a false positive.
+    const auto text = [&](const char* key) {
+      const auto it = p.find(key);
+      return it != p.end() && it->is_string() ? it->get<std::string>() : std::string();
+    };
+    const auto number = [&](const char* key) {
+      const auto it = p.find(key);
+      return it != p.end() && it->is_number() ? std::to_string(it->get<double>()) : std::string();
+    };
+    const std::string d = !p.contains("quantity") ? text("detail")
+                                                  : text("quantity") + " " + number("value") +
+                                                        " limit " + number("limit");
     o = {p["type"].get<std::string>(), d};
   }
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -132,6 +141,35 @@ int main(int argc, char** argv) {
       r.merge_patch(c.patch);
       print(c.name, run_case(r));
     }
+  }
+  if (what == "ratio" || what == "all") {
+    // 3 mm of shear, so a step that heats the packing has room to do it; the same specimen at
+    // every shearing safety (it is not in the specimen key). Below the rule's ratio 2 also
+    // 0.6 and 0.7, where the ordered packings' bound lies; preset A (300 kPa) at ratio 3.
+    const int seeds = what == "ratio" && argc > 2 ? std::atoi(argv[2]) : 3;
+    struct Row {
+      const char* preset;
+      double ratio;
+    };
+    std::vector<Row> rows;
+    for (double ratio : {1.0, 1.05, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0})
+      rows.push_back({"D", ratio});
+    rows.push_back({"A", 3.0});
+    for (const Row& row : rows)
+      for (int seed = 1; seed <= seeds; ++seed)
+        for (double shear : {0.5, 0.6, 0.7, 0.8}) {
+          if ((shear == 0.6 || shear == 0.7) && row.ratio >= kShearSafetyMinSizeRatio) continue;
+          json r = small_d();
+          r["preset"] = row.preset;
+          r["seed"] = seed;
+          r["specimen"]["dmax_over_dmin"] = row.ratio;
+          r["test"]["max_displacement_mm"] = 3.0;
+          r["numerics"] = {{"shear_time_step_safety", shear}, {"threads", 1}};
+          char name[80];
+          std::snprintf(name, sizeof name, "%s ratio %.2f seed %d shear %.1f", row.preset,
+                        row.ratio, seed, shear);
+          print(name, run_case(r));
+        }
   }
   if (what == "fuzz-validate") {
     // Validation alone, tallied by the first field named: how much of the fuzz reaches the engine.

@@ -2,6 +2,7 @@
 // responses) and the job spec's field table (request schema with units and ranges), so it can
 // only list what is served.
 #include <map>
+#include <sstream>
 
 #include "api/job_spec.hpp"
 #include "server/service.hpp"
@@ -81,10 +82,18 @@ json job_spec_schema() {
       {"nullable", true},
       {"minimum", 0.05},
       {"maximum", 1},
-      {"description",
-       "the shearing stage's time-step safety (time_step_safety applies to generation and "
-       "consolidation); null: the same as time_step_safety. Default: 0.8 when "
-       "specimen.dmax_over_dmin >= 2, else null (docs/NUMERICS.md §1)"}};
+      {"description", [] {
+         std::ostringstream d;
+         d << "the shearing stage's time-step safety (time_step_safety applies to generation "
+              "and consolidation); null: the same as time_step_safety. When a request gives "
+              "neither: "
+           << kShippedShearTimeStepSafety
+           << " if specimen.dmax_over_dmin >= " << kShearSafetyMinSizeRatio
+           << ", else null; when it gives time_step_safety alone: null. Resolved at "
+              "submission, so a spec copied from a normalised one keeps the resolved value "
+              "(docs/NUMERICS.md §1)";
+         return d.str();
+       }()}};
   groups["analysis"]["properties"]["snapshots_mm"] = {
       {"type", "array"},
       {"maxItems", 32},

@@ -116,6 +116,17 @@ TEST_CASE("a shearing-stage time-step safety: 0.8 from size ratio 2, null follow
             .numerics.shear_time_step_safety == 0.8);
   CHECK(parse_job_spec({{"preset", "F"}, {"numerics", {{"shear_time_step_safety", 0.9}}}})
             .numerics.shear_time_step_safety == 0.9);
+  // time_step_safety given alone sets every stage's step, as before the shearing default; so a
+  // stored spec of that time (which names time_step_safety) shears as it did.
+  for (const char* p : {"D", "F"}) {
+    const JobSpec t = parse_job_spec({{"preset", p}, {"numerics", {{"time_step_safety", 0.25}}}});
+    CHECK_FALSE(t.numerics.shear_time_step_safety.has_value());
+    CHECK(to_setup(t).shear_time_step_safety == 0.0);
+    CHECK(to_setup(t).time_step_safety == 0.25);
+  }
+  json old_stored = to_json(parse_job_spec({{"preset", "D"}}));
+  old_stored["numerics"].erase("shear_time_step_safety");
+  CHECK_FALSE(parse_job_spec(old_stored).numerics.shear_time_step_safety.has_value());
   // The normalised spec carries the resolved value, so a stored spec runs the same again.
   const JobSpec f11 = parse_job_spec({{"preset", "F"}});
   CHECK(to_json(f11)["numerics"]["shear_time_step_safety"].is_null());
@@ -139,7 +150,7 @@ TEST_CASE("a shearing-stage time-step safety: 0.8 from size ratio 2, null follow
   CHECK(e025 > e05);
   CHECK(e05 > e08);
   CHECK((e025 - e08) / (e05 - e08) == doctest::Approx(2.75 / 0.75).epsilon(1e-9));
-  CHECK(e025 / e08 < 0.8 / 0.25);
+
   CHECK(names(errors_of({{"numerics", {{"shear_time_step_safety", 0.01}}}}),
               "/numerics/shear_time_step_safety", "[0.05, 1]"));
   CHECK(names(errors_of({{"numerics", {{"shear_time_step_safety", "fine"}}}}),

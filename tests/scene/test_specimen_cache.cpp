@@ -140,7 +140,8 @@ TEST_CASE("a shearing-stage time-step safety shears the same specimen at a finer
   // The shipped 0.8: the same specimen, 0.5/0.8 of the shearing steps.
   CHECK(coarser->specimen.porosity == coarse->specimen.porosity);
   CHECK(static_cast<double>(coarser->shear_steps) / static_cast<double>(coarse->shear_steps) ==
-        doctest::Approx(0.625).epsilon(0.1));
+        doctest::Approx(0.5 / 0.8).epsilon(0.05).scale(0.0));
+  CHECK(coarser->time_step / coarse->time_step == doctest::Approx(1.6).epsilon(0.05).scale(0.0));
   // The same specimen (consolidation untouched), sheared with about half the step: the shear
   // stage takes about twice the steps and the last step is about half.
   CHECK(finer->specimen.porosity == coarse->specimen.porosity);
