@@ -72,7 +72,7 @@ const std::vector<Field>& fields() {
       SB_FIELD("/numerics/time_step_safety", "", 0.05, 1, false,
                "time step as a fraction of the damped critical step (docs/NUMERICS.md); "
                "generation and consolidation, and shearing too when shear_time_step_safety is "
-               "null or, in a request, when this field is given without it",
+               "null (which a request without it resolves to at any value but the default 0.5)",
                numerics.time_step_safety),
       SB_FIELD("/numerics/threads", "", 0, 64, true,
                "engine threads for this job; 0 = automatic (one per 4000 particles, at least 1, "
@@ -299,15 +299,16 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
   if (!request.contains(json::json_pointer("/analysis/snapshots_mm")))
     std::erase_if(spec.analysis.snapshots_mm,
                   [&](double u) { return u > spec.test.max_displacement_mm; });
-  // The shearing stage's safety when not given (job_spec.hpp, docs/NUMERICS.md §1): a request
-  // that gives time_step_safety alone sets every stage's step with it, as that field did before
-  // the shearing stage had a default of its own (and as every stored spec of that time means);
-  // otherwise the shipped value for the size ratio.
+  // The shearing stage's safety when not given (job_spec.hpp, docs/NUMERICS.md §1): at the
+  // shipped time_step_safety, the shipped value for the size ratio; at any other, every stage
+  // takes that one, as the field meant before the shearing stage had a default of its own. It
+  // depends on the values only, so a request that states a default normalises as one that
+  // leaves it out (the idempotency rule, docs/SERVICE.md).
   if (!request.contains(json::json_pointer("/numerics/shear_time_step_safety")))
     spec.numerics.shear_time_step_safety =
-        request.contains(json::json_pointer("/numerics/time_step_safety"))
-            ? std::nullopt
-            : shipped_shear_time_step_safety(spec.specimen.dmax_over_dmin);
+        spec.numerics.time_step_safety == NumericsSpec{}.time_step_safety
+            ? shipped_shear_time_step_safety(spec.specimen.dmax_over_dmin)
+            : std::nullopt;
 
   // Cross-field rules and hard limits.
   const SpecimenSpec& sp = spec.specimen;
@@ -358,6 +359,16 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
   }
   if (!errors.empty()) throw SpecError(std::move(errors));
   return spec;
+}
+
+JobSpec parse_stored_job_spec(json stored, const JobLimits& limits) {
+  // A spec normalised before numerics.shear_time_step_safety existed (2026-12-15) has no such
+  // key, and its shearing stage ran at time_step_safety: say so, or it would shear at today's
+  // default.
+  if (stored.is_object() && stored.contains("numerics") && stored["numerics"].is_object() &&
+      !stored["numerics"].contains("shear_time_step_safety"))
+    stored["numerics"]["shear_time_step_safety"] = nullptr;
+  return parse_job_spec(stored, limits);
 }
 
 json to_json(const JobSpec& s) {

@@ -47,9 +47,9 @@ struct TestSpec {
 };
 
 // The shipped shearing-stage safety and the size ratio from which it applies (docs/NUMERICS.md
-// §1): the paired error study (docs/BENCHMARKS.md) chose 0.8 for the shearing stage, and at
-// dmax/dmin < 2 the packings order, hold more stiff contacts per disk than the step estimate's
-// pair, and heat or stop at 0.7-0.8, so below the ratio the shearing stage keeps 0.5.
+// §1): the paired error study (docs/BENCHMARKS.md) chose 0.8 for the shearing stage; at
+// dmax/dmin 1.0-1.5 runs at 0.8 heat or stop (docs/STABILITY.md §5), so below 2 the shearing
+// stage keeps time_step_safety.
 inline constexpr double kShippedShearTimeStepSafety = 0.8;
 inline constexpr double kShearSafetyMinSizeRatio = 2.0;
 // The shipped shearing safety for a size ratio: kShippedShearTimeStepSafety, or none (the
@@ -61,9 +61,9 @@ struct NumericsSpec {
   // The shearing stage's safety; time_step_safety then applies to generation and consolidation
   // only (a cached specimen is reused across it). null: the same as time_step_safety.
   // parse_job_spec and preset_spec resolve it when a request does not give it (to
-  // shipped_shear_time_step_safety(dmax_over_dmin), or null when the request gives
-  // time_step_safety alone), so a normalised spec carries the value that runs; a spec built in
-  // code without them shears at time_step_safety.
+  // shipped_shear_time_step_safety(dmax_over_dmin) at the shipped time_step_safety, to null at
+  // any other), so a normalised spec carries the value that runs; a spec built in code without
+  // them shears at time_step_safety.
   std::optional<double> shear_time_step_safety;
   double threads = 0;  // integer-valued; 0 = automatic_threads()
 };
@@ -131,6 +131,9 @@ JobSpec preset_spec(const std::string& name);  // throws std::out_of_range for a
 
 // Validates a request (preset -> request overrides) and returns the normalised spec.
 JobSpec parse_job_spec(const nlohmann::json& request, const JobLimits& limits = {});
+// A spec stored by the service (a normalised one, possibly of an older version): parsed with the
+// meaning it had when it was stored.
+JobSpec parse_stored_job_spec(nlohmann::json stored, const JobLimits& limits = {});
 nlohmann::json to_json(const JobSpec& spec);
 
 // What the engine runs, in SI units.

@@ -250,7 +250,7 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
   std::optional<json> invalid;
   if (row) {
     try {
-      spec = parse_job_spec(json::parse(row->request_json), config_.limits);
+      spec = parse_stored_job_spec(json::parse(row->request_json), config_.limits);
       const int threads =
           config_.threads_per_job > 0 ? config_.threads_per_job : to_setup(spec).threads;
       cores = std::clamp(threads, 1, config_.cores);

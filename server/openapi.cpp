@@ -85,13 +85,13 @@ json job_spec_schema() {
       {"description", [] {
          std::ostringstream d;
          d << "the shearing stage's time-step safety (time_step_safety applies to generation "
-              "and consolidation); null: the same as time_step_safety. When a request gives "
-              "neither: "
+              "and consolidation); null: the same as time_step_safety. When a request does not "
+              "give it: "
            << kShippedShearTimeStepSafety
            << " if specimen.dmax_over_dmin >= " << kShearSafetyMinSizeRatio
-           << ", else null; when it gives time_step_safety alone: null. Resolved at "
-              "submission, so a spec copied from a normalised one keeps the resolved value "
-              "(docs/NUMERICS.md §1)";
+           << " and time_step_safety is its default " << NumericsSpec{}.time_step_safety
+           << ", else null. Resolved at submission, so a spec copied from a normalised one "
+              "keeps the resolved value (docs/NUMERICS.md §1)";
          return d.str();
        }()}};
   groups["analysis"]["properties"]["snapshots_mm"] = {

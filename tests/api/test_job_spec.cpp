@@ -116,17 +116,24 @@ TEST_CASE("a shearing-stage time-step safety: 0.8 from size ratio 2, null follow
             .numerics.shear_time_step_safety == 0.8);
   CHECK(parse_job_spec({{"preset", "F"}, {"numerics", {{"shear_time_step_safety", 0.9}}}})
             .numerics.shear_time_step_safety == 0.9);
-  // time_step_safety given alone sets every stage's step, as before the shearing default; so a
-  // stored spec of that time (which names time_step_safety) shears as it did.
+  // Another time_step_safety without a shearing one sets every stage's step, as the field did
+  // before the shearing stage had a default.
   for (const char* p : {"D", "F"}) {
     const JobSpec t = parse_job_spec({{"preset", p}, {"numerics", {{"time_step_safety", 0.25}}}});
     CHECK_FALSE(t.numerics.shear_time_step_safety.has_value());
     CHECK(to_setup(t).shear_time_step_safety == 0.0);
     CHECK(to_setup(t).time_step_safety == 0.25);
   }
+  // The rule reads values, not presence: the default stated explicitly is the default.
+  CHECK(to_json(parse_job_spec({{"preset", "D"}, {"numerics", {{"time_step_safety", 0.5}}}})) ==
+        to_json(parse_job_spec({{"preset", "D"}})));
+  // A spec stored before the field existed has no key; stored, it means what it meant then.
   json old_stored = to_json(parse_job_spec({{"preset", "D"}}));
   old_stored["numerics"].erase("shear_time_step_safety");
-  CHECK_FALSE(parse_job_spec(old_stored).numerics.shear_time_step_safety.has_value());
+  CHECK(parse_job_spec(old_stored).numerics.shear_time_step_safety == 0.8);
+  CHECK_FALSE(parse_stored_job_spec(old_stored).numerics.shear_time_step_safety.has_value());
+  CHECK(parse_stored_job_spec(to_json(parse_job_spec({{"preset", "D"}})))
+            .numerics.shear_time_step_safety == 0.8);
   // The normalised spec carries the resolved value, so a stored spec runs the same again.
   const JobSpec f11 = parse_job_spec({{"preset", "F"}});
   CHECK(to_json(f11)["numerics"]["shear_time_step_safety"].is_null());

@@ -139,6 +139,8 @@ TEST_CASE("a shearing-stage time-step safety shears the same specimen at a finer
   check_same_records(*coarse, *again);
   // The shipped 0.8: the same specimen, 0.5/0.8 of the shearing steps.
   CHECK(coarser->specimen.porosity == coarse->specimen.porosity);
+  CHECK(coarser->specimen.consolidation_steps == coarse->specimen.consolidation_steps);
+  CHECK(coarser->x0 == coarse->x0);
   CHECK(static_cast<double>(coarser->shear_steps) / static_cast<double>(coarse->shear_steps) ==
         doctest::Approx(0.5 / 0.8).epsilon(0.05).scale(0.0));
   CHECK(coarser->time_step / coarse->time_step == doctest::Approx(1.6).epsilon(0.05).scale(0.0));
