@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   if (what == "ratio" || what == "all") {
     // 3 mm of shear, so a step that heats the packing has room to do it; the same specimen at
     // every shearing safety (it is not in the specimen key). Below the rule's ratio 2 also
-    // 0.6 and 0.7, where the ordered packings' bound lies; preset A (300 kPa) at ratio 3.
+    // 0.6 and 0.7, where the narrow packings' bound lies; preset A (300 kPa) at ratio 3.
     const int seeds = what == "ratio" && argc > 2 ? std::atoi(argv[2]) : 3;
     struct Row {
       const char* preset;

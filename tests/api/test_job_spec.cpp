@@ -100,7 +100,7 @@ TEST_CASE("a shearing-stage time-step safety: 0.8 from size ratio 2, null follow
   CHECK(to_setup(s).shear_time_step_safety == 0.8);
   CHECK(to_setup(s).time_step_safety == 0.5);
   CHECK(to_json(s)["numerics"]["shear_time_step_safety"] == 0.8);
-  // Below the size ratio 2 the shipped shearing stage keeps time_step_safety (ordered packings
+  // Below the size ratio 2 the shipped shearing stage keeps time_step_safety (narrow packings
   // heat at 0.8, docs/NUMERICS.md §1): for the 1.1 presets and for a request's own ratio.
   CHECK(parse_job_spec({{"preset", "D"}}).numerics.shear_time_step_safety == 0.8);
   CHECK(preset_spec("D").numerics.shear_time_step_safety == 0.8);
