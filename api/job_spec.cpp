@@ -1,5 +1,6 @@
 #include "job_spec.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -441,19 +442,44 @@ int automatic_threads(std::size_t particles) {
 }
 
 namespace {
-// The stiffest contact of a run: a pair of the smallest disks carrying a force-chain load of
-// 3 sigma d_max b (3D Hertz, physics.md §2.1). At preset D this gives an overlap of 0.41 of the
-// smallest radius (measured largest 0.45) and 0.86 at A (measured 0.68).
+// A 3D Hertz contact (physics.md §2.1) of effective radius r_star under a normal force: its
+// overlap, and its stiffness dF/d(delta) = kn_coef sqrt(r_star delta), where F = (2/3) kn_coef
+// sqrt(r_star) delta^(3/2) (kn_coef = 2 E*, engine/material.cpp).
+struct Hertz {
+  double overlap, stiffness;
+};
+Hertz hertz(double kn_coef, double r_star, double force) {
+  const double delta = std::pow(1.5 * force / (kn_coef * std::sqrt(r_star)), 2.0 / 3.0);
+  return {delta, kn_coef * std::sqrt(r_star * delta)};
+}
+
+// The extreme contacts of a run under a force-chain load of 3 sigma d_max b:
+// - the largest overlap / radius: a pair of the smallest disks. At preset D 0.41 of the smallest
+//   radius (measured largest 0.45), 0.86 at A (measured 0.68);
+// - the largest stiffness, which with the smallest disk's mass sets the engine's step
+//   (World::critical_time_step): the largest disk against a platen or wall, whose E* is twice a
+//   pair's and R* the disk's radius. At preset D it is 1.9e7 N/m, 2.9x the pair of smallest disks
+//   (6.6e6) that this estimate used until 2026-12-17, which made the shearing steps 0.58x the
+//   run's. Now 0.99x at D and 0.71-1.08x over presets A-K (22 x 14 mm box; short at 15-50 kPa,
+//   where the largest wall force exceeds this load more); the scene test holds D within 5 %.
+//   The engine's floor
+//   (TimeStepConfig::reference_overlap_ratio) is taken too, as the engine does.
 struct StiffestContact {
   double overlap_ratio, stiffness, mass;
 };
 StiffestContact stiffest_contact(const DirectShearSetup& d) {
   const double d_min = 2.0 * d.d50 / (1.0 + d.dmax_over_dmin), d_max = d_min * d.dmax_over_dmin;
-  const double nu = d.material.poisson, g = d.material.shear_modulus;
-  const double e_star = 2.0 * g * (1.0 + nu) / (2.0 * (1.0 - nu * nu));
-  const double r_star = 0.25 * d_min, force = 3.0 * d.normal_stress * d_max * d.thickness;
-  const double delta = std::pow(force / (4.0 / 3.0 * e_star * std::sqrt(r_star)), 2.0 / 3.0);
-  return {delta / (0.5 * d_min), 2.0 * e_star * std::sqrt(r_star * delta),
+  const double force = 3.0 * d.normal_stress * d_max * d.thickness;
+  const double pair = pair_coefficients(d.material).kn_coef;
+  const double wall = wall_coefficients(d.material).kn_coef;
+  const Hertz smallest_pair = hertz(pair, 0.25 * d_min, force);
+  const double floor_ratio = TimeStepConfig{}.reference_overlap_ratio;  // World::stiffness_floor
+  const double r_max = 0.5 * d_max;
+  const double stiffness =
+      std::max({smallest_pair.stiffness, hertz(pair, 0.25 * d_max, force).stiffness,
+                hertz(wall, r_max, force).stiffness, wall * r_max * std::sqrt(floor_ratio),
+                pair * r_max * std::sqrt(0.5 * floor_ratio)});
+  return {smallest_pair.overlap / (0.5 * d_min), stiffness,
           d.material.density * std::numbers::pi * 0.25 * d_min * d_min * d.thickness};
 }
 }  // namespace
@@ -462,7 +488,7 @@ double estimated_overlap_ratio(const JobSpec& s) {
   return stiffest_contact(to_setup(s)).overlap_ratio;
 }
 
-double estimated_particle_steps(const JobSpec& s) {
+double estimated_shear_steps(const JobSpec& s) {
   const DirectShearSetup d = to_setup(s);
   const StiffestContact c = stiffest_contact(d);
   const double bt = d.material.damping_ratio_shear * std::sqrt(3.0);
@@ -471,9 +497,12 @@ double estimated_particle_steps(const JobSpec& s) {
       d.shear_time_step_safety > 0.0 ? d.shear_time_step_safety : d.time_step_safety;
   const double dt =
       safety * 2.0 * std::sqrt(c.mass / (6.0 * c.stiffness)) * (std::sqrt(1.0 + bt * bt) - bt);
-  // Generation and consolidation take of the order of 1e5 steps (measured 0.3-1.5e5).
-  const double steps = d.max_displacement / (d.shear_velocity * dt) + 2e5;
-  return steps * static_cast<double>(direct_shear_particle_count(d));
+  return d.max_displacement / (d.shear_velocity * dt);
+}
+
+double estimated_particle_steps(const JobSpec& s) {
+  const double steps = estimated_shear_steps(s) + kPrepStepsBound;
+  return steps * static_cast<double>(direct_shear_particle_count(to_setup(s)));
 }
 
 }  // namespace shearbox

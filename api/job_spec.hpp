@@ -147,6 +147,13 @@ double inertial_number_of(const JobSpec& spec);
 // Estimated largest overlap / smallest radius of a run (Hertz at a force-chain load), for the
 // submission check that refuses specimens the engine cannot hold.
 double estimated_overlap_ratio(const JobSpec& spec);
+// Steps of generation and consolidation together, which end on a criterion: measured
+// 0.49e5 (preset D, 44 x 28 mm) to 0.79e5 (D, full size) at today's defaults, 0.3-1.5e5 over
+// the presets. The run-time limit takes the bound, the eta the typical figure.
+constexpr double kPrepStepsBound = 2e5;
+constexpr double kPrepStepsTypical = 1e5;
+// Estimated steps of the shearing stage: max displacement / (shear velocity x its step).
+double estimated_shear_steps(const JobSpec& spec);
 // Estimated engine work (particle-steps) of a run, for the run-time limit.
 double estimated_particle_steps(const JobSpec& spec);
 

@@ -11,7 +11,7 @@ add_custom_command(
   VERBATIM)
 
 add_library(shearbox_server STATIC
-  sqlite.cpp migrations.cpp store.cpp text.cpp metrics.cpp job_manager.cpp documents.cpp
+  sqlite.cpp migrations.cpp store.cpp text.cpp metrics.cpp job_manager.cpp run_eta.cpp documents.cpp
   service.cpp routes.cpp openapi.cpp ${_embedded})
 target_include_directories(shearbox_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shearbox_server

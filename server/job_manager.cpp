@@ -6,6 +6,7 @@
 #include <exception>
 #include <thread>
 
+#include "server/run_eta.hpp"
 #include "server/text.hpp"
 
 namespace shearbox::server {
@@ -15,26 +16,13 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// The stages in run order, with rough shares of a run's wall time for the overall fraction
-// and the eta (measured on preset D at small size: shearing dominates; analysis is short).
-struct StageShare {
-  const char* name;
-  double share;
-};
-constexpr StageShare kStages[] = {
-    {"generating", 0.05}, {"consolidating", 0.30}, {"shearing", 0.60}, {"analysing", 0.05}};
+// The stages in run order; their index is what RunEta and the live document count in.
+constexpr const char* kStages[] = {"generating", "consolidating", "shearing", "analysing"};
 
 int stage_index(std::string_view stage) {
   for (int k = 0; k < 4; ++k)
-    if (stage == kStages[k].name) return k;
+    if (stage == kStages[k]) return k;
   return -1;
-}
-
-double overall_fraction(int index, double fraction) {
-  if (index < 0) return 0.0;
-  double done = 0.0;
-  for (int k = 0; k < index; ++k) done += kStages[k].share;
-  return std::clamp(done + kStages[index].share * std::clamp(fraction, 0.0, 1.0), 0.0, 1.0);
 }
 
 // The key parameters of a succeeded job, shown in its status document.
@@ -292,6 +280,7 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
   control.max_particle_steps = config_.limits.run_budget();
   int shown_stage = -1;
   double shown_fraction = 0.0;
+  RunEta eta_model(estimated_shear_steps(spec), kPrepStepsTypical);
   control.on_progress = [&](const Progress& reported) {
     // Progress as users see it never goes back: the engine's consolidation fraction follows the
     // servo stress, which oscillates, so within a stage the largest fraction so far is shown.
@@ -303,10 +292,9 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
     if (index == shown_stage) p.fraction = std::max(p.fraction, shown_fraction);
     shown_stage = index;
     shown_fraction = p.fraction;
-    const double overall = overall_fraction(index, p.fraction);
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
-    std::optional<double> eta;
-    if (overall >= 0.02) eta = elapsed * (1.0 - overall) / overall;
+    const std::optional<double> eta = eta_model.update(index, p.fraction, p.step, elapsed);
+    const double overall = eta_model.overall_fraction();
     double disp = 0.0;
     if (index == 2) disp = p.fraction * spec.test.max_displacement_mm;
     if (index > 2) disp = spec.test.max_displacement_mm;

@@ -174,3 +174,14 @@ TEST_CASE("the energy balance of the shearing stage closes within 1 % at the def
       rec.back().kinetic_energy + rec.back().elastic_energy - r.result.initial_energy;
   CHECK(std::abs(stored) < 0.5 * work);
 }
+
+TEST_CASE("the spec's estimate of the shearing steps (eta, work limit) matches the run") {
+  // estimated_shear_steps takes the step from the spec's stiffest contact and the box's speed;
+  // the engine takes it from the grown specimen. The job's eta divides by it while the box has
+  // moved less than 2 % of the way.
+  const Run& run = shared_run();
+  const double estimate = estimated_shear_steps(run.spec);
+  MESSAGE("shearing steps: run ", run.result.shear_steps, ", estimate ", estimate);
+  CHECK(static_cast<double>(run.result.shear_steps) ==
+        doctest::Approx(estimate).epsilon(0.05).scale(0.0));
+}

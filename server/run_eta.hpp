@@ -1,0 +1,45 @@
+// The remaining wall time of a running job, from its progress reports (docs/SERVICE.md,
+// "Progress"). Steps and seconds only: no physics, no clock of its own, so it is tested with
+// made-up reports.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+namespace shearbox::server {
+
+// Stage indices as the job manager numbers them: generating, consolidating, shearing, analysing.
+class RunEta {
+ public:
+  // shear_steps: the shearing stage's steps estimated from the spec (max displacement over the
+  // box's speed times the step); prep_steps: those of generation and consolidation, which end
+  // on a criterion and can only be guessed.
+  RunEta(double shear_steps, double prep_steps);
+
+  // One progress report: stage index, the stage's fraction (0..1), the engine's step counter,
+  // and wall seconds since the run started. Returns the seconds left, or nothing while no
+  // step rate has been measured yet.
+  std::optional<double> update(int stage, double fraction, std::int64_t step, double elapsed_s);
+
+  // elapsed / (elapsed + eta) of the last update, never smaller than an earlier one: the
+  // fraction of the run's wall time done.
+  double overall_fraction() const { return overall_; }
+
+ private:
+  struct Mark {
+    std::int64_t step = 0;
+    double time_s = 0.0;
+    double fraction = 0.0;
+  };
+  // Seconds until the last step, from the report just recorded.
+  std::optional<double> stepping_left(int stage, double fraction, std::int64_t step,
+                                      double elapsed_s) const;
+
+  double shear_steps_;
+  double prep_steps_;
+  std::optional<Mark> first_;  // the run's first report
+  std::optional<Mark> shear_;  // the shearing stage's first report
+  double overall_ = 0.0;
+};
+
+}  // namespace shearbox::server
