@@ -460,8 +460,8 @@ Hertz hertz(double kn_coef, double r_star, double force) {
 //   (World::critical_time_step): the largest disk against a platen or wall, whose E* is twice a
 //   pair's and R* the disk's radius. At preset D it is 1.9e7 N/m, 2.9x the pair of smallest disks
 //   (6.6e6) that this estimate used until 2026-12-17, which made the shearing steps 0.58x the
-//   run's. Now 0.99x at D and 0.71-1.08x over presets A-K (22 x 14 mm box; short at 15-50 kPa,
-//   where the largest wall force exceeds this load more); the scene test holds D within 5 %.
+//   run's. Now 0.99x at D and 0.71-1.08x over presets A-K (22 x 14 mm box, docs/SERVICE.md;
+//   short at 15-50 kPa, for a reason not measured); the scene test holds D within 5 %.
 //   The engine's floor
 //   (TimeStepConfig::reference_overlap_ratio) is taken too, as the engine does.
 struct StiffestContact {
@@ -491,12 +491,17 @@ double estimated_overlap_ratio(const JobSpec& s) {
 double estimated_shear_steps(const JobSpec& s) {
   const DirectShearSetup d = to_setup(s);
   const StiffestContact c = stiffest_contact(d);
+  // The engine's bound (World::critical_step_for): the smaller of the normal and the
+  // tangential-rotational mode of the smallest disks at the largest stiffness.
+  const double bn = d.material.damping_ratio_normal;
   const double bt = d.material.damping_ratio_shear * std::sqrt(3.0);
+  const double bound =
+      std::min(std::sqrt(2.0 * c.mass / c.stiffness) * (std::sqrt(1.0 + bn * bn) - bn),
+               2.0 * std::sqrt(c.mass / (6.0 * c.stiffness)) * (std::sqrt(1.0 + bt * bt) - bt));
   // The shearing stage's step: its own safety when given.
   const double safety =
       d.shear_time_step_safety > 0.0 ? d.shear_time_step_safety : d.time_step_safety;
-  const double dt =
-      safety * 2.0 * std::sqrt(c.mass / (6.0 * c.stiffness)) * (std::sqrt(1.0 + bt * bt) - bt);
+  const double dt = safety * bound;
   return d.max_displacement / (d.shear_velocity * dt);
 }
 

@@ -147,9 +147,10 @@ double inertial_number_of(const JobSpec& spec);
 // Estimated largest overlap / smallest radius of a run (Hertz at a force-chain load), for the
 // submission check that refuses specimens the engine cannot hold.
 double estimated_overlap_ratio(const JobSpec& spec);
-// Steps of generation and consolidation together, which end on a criterion: measured
-// 0.49e5 (preset D, 44 x 28 mm) to 0.79e5 (D, full size) at today's defaults, 0.3-1.5e5 over
-// the presets. The run-time limit takes the bound, the eta the typical figure.
+// Steps of generation and consolidation together, which end on a criterion: 0.49e5 for preset
+// D on the 44 x 28 mm box and 0.79e5 at full size (2026-12-17: the run's steps less its
+// displacement over the box speed times its reported step); an earlier note here gave
+// 0.3-1.5e5 over the presets. The run-time limit takes the bound, the eta the typical figure.
 constexpr double kPrepStepsBound = 2e5;
 constexpr double kPrepStepsTypical = 1e5;
 // Estimated steps of the shearing stage: max displacement / (shear velocity x its step).

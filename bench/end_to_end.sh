@@ -9,6 +9,7 @@
 set -euo pipefail
 bin=${1:?usage: end_to_end.sh path/to/shearbox [SPEC_JSON]}
 spec=${2:-'{"preset":"D"}'}
+case ${ETA_POLL_S:-20} in [1-9] | [1-5][0-9] | 60) ;; *) echo "ETA_POLL_S: a whole number of seconds, 1-60" >&2; exit 2 ;; esac
 # shellcheck source=../tests/server/server_lib.sh
 source "$(dirname "$0")/../tests/server/server_lib.sh"
 

@@ -33,31 +33,36 @@ RunEta::RunEta(double shear_steps, double prep_steps)
 
 std::optional<double> RunEta::stepping_left(int stage, double fraction, std::int64_t step,
                                             double elapsed_s) const {
+  const std::optional<double> run_rate = rate(steps_run_, time_run_);
   if (stage == kShearing) {
     const double moved = fraction - shear_->fraction;
     const double spent = elapsed_s - shear_->time_s;
     if (moved >= kMinShearFraction && spent > 0.0) return spent * (1.0 - fraction) / moved;
     // Too early in the stage for its own pace: the spec's step estimate at the step rate of the
-    // stage so far, or of the run so far (a specimen from the cache has no earlier stages).
+    // stage so far, or else of the run so far.
     std::optional<double> r = rate(step - shear_->step, spent);
-    if (!r) r = rate(step - first_->step, elapsed_s - first_->time_s);
+    if (!r) r = run_rate;
     if (!r) return std::nullopt;
     return shear_steps_ * (1.0 - fraction) / *r;
   }
   // Generation and consolidation end on a criterion, so their steps are the typical figure;
   // past it, only the shearing stage is counted. The shearing stage costs somewhat more per step
   // than these (friction, energy accounts), so this estimate runs short.
-  const std::optional<double> r = rate(step - first_->step, elapsed_s - first_->time_s);
-  if (!r) return std::nullopt;
-  const double prep_left = std::max(0.0, prep_steps_ - static_cast<double>(step - first_->step));
-  return (prep_left + shear_steps_) / *r;
+  if (!run_rate) return std::nullopt;
+  const double prep_left = std::max(0.0, prep_steps_ - static_cast<double>(prep_steps_run_));
+  return (prep_left + shear_steps_) / *run_rate;
 }
 
 std::optional<double> RunEta::update(int stage, double fraction, std::int64_t step,
                                      double elapsed_s) {
   fraction = std::clamp(fraction, 0.0, 1.0);
-  const Mark now{step, elapsed_s, fraction};
-  if (!first_) first_ = now;
+  const Mark now{stage, step, elapsed_s, fraction};
+  if (last_ && last_->stage == stage && step >= last_->step) {
+    steps_run_ += step - last_->step;
+    time_run_ += elapsed_s - last_->time_s;
+    if (stage < kShearing) prep_steps_run_ += step - last_->step;
+  }
+  last_ = now;
   if (stage >= kShearing && !shear_) shear_ = now;
 
   std::optional<double> eta;  // seconds left
@@ -71,7 +76,6 @@ std::optional<double> RunEta::update(int stage, double fraction, std::int64_t st
     const double total = elapsed_s + *eta;
     if (total > 0.0) overall_ = std::max(overall_, std::clamp(elapsed_s / total, 0.0, 1.0));
   }
-  if (stage >= kAnalysing && fraction >= 1.0) overall_ = 1.0;
   return eta;
 }
 

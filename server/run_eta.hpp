@@ -27,6 +27,7 @@ class RunEta {
 
  private:
   struct Mark {
+    int stage = -1;
     std::int64_t step = 0;
     double time_s = 0.0;
     double fraction = 0.0;
@@ -37,8 +38,13 @@ class RunEta {
 
   double shear_steps_;
   double prep_steps_;
-  std::optional<Mark> first_;  // the run's first report
+  std::optional<Mark> last_;   // the report before
   std::optional<Mark> shear_;  // the shearing stage's first report
+  // Steps and seconds between consecutive reports of one stage, summed over the run: a stage
+  // change is left out, since a specimen from the cache sets the step counter there.
+  std::int64_t steps_run_ = 0;
+  double time_run_ = 0.0;
+  std::int64_t prep_steps_run_ = 0;  // of those, in generation and consolidation
   double overall_ = 0.0;
 };
 

@@ -19,15 +19,18 @@ struct Report {
   double time_s;
 };
 
+constexpr double kAnalysis = 0.01;  // the eta's allowance for the analyses, of the elapsed time
+
 // A run as the engine reports it: generation (reports at its start and end only),
 // consolidation, then shearing at a fraction linear in its steps, every 2 000 steps, then the
 // analysis, which takes the 1 % of the run's time that the eta allows it. Rates in steps per
-// second; a cached specimen starts at shearing.
+// second. A specimen from the cache reports "generating" at step 0 and then, restored,
+// "consolidating" done at the step count it was stored with (engine/direct_shear.cpp).
 std::vector<Report> run_reports(std::int64_t growth, std::int64_t consolidation, double prep_rate,
                                 std::int64_t shear, double shear_rate, bool cached) {
   std::vector<Report> out;
-  std::int64_t step = 40000;  // a specimen from the cache keeps its step counter
-  double t = 0.05;            // the run's set-up before the first report
+  std::int64_t step = 0;
+  double t = 0.05;  // the run's set-up before the first report
   if (!cached) {
     out.push_back({0, 0.0, step, t});
     step += growth;
@@ -39,6 +42,8 @@ std::vector<Report> run_reports(std::int64_t growth, std::int64_t consolidation,
     t += static_cast<double>(consolidation) / prep_rate;
   } else {
     out.push_back({0, 0.0, step, t});
+    step = 60000;
+    t += 0.3;  // reading the stored specimen
     out.push_back({1, 1.0, step, t});
   }
   for (std::int64_t k = 0; k <= shear; k += 2000)
@@ -46,7 +51,7 @@ std::vector<Report> run_reports(std::int64_t growth, std::int64_t consolidation,
                    t + static_cast<double>(k) / shear_rate});
   t += static_cast<double>(shear) / shear_rate;
   out.push_back({3, 0.0, step + shear, t});
-  out.push_back({3, 1.0, step + shear, t + 0.01 * t});  // the analysis: 1 % of the time
+  out.push_back({3, 1.0, step + shear, t + kAnalysis * t});
   return out;
 }
 
@@ -55,24 +60,41 @@ double true_left(const std::vector<Report>& r, std::size_t k) {
   return r.back().time_s - r[k].time_s;
 }
 
+// The eta for `stepping` seconds to the last step, seen at `elapsed`.
+double with_analysis(double stepping, double elapsed) {
+  return stepping + kAnalysis * (elapsed + stepping);
+}
+
+std::optional<double> feed(RunEta& eta, const Report& r) {
+  return eta.update(r.stage, r.fraction, r.step, r.time_s);
+}
+
 }  // namespace
 
 TEST_CASE("eta: while shearing, the stage's own pace gives the time left") {
-  // Shearing costs twice the time per step of the stages before it, and the spec's estimate
-  // of the shearing steps is 20 % short: neither matters once the box has moved 2 %.
+  // Shearing costs twice the time per step of the stages before it, and the spec's estimate of
+  // the shearing steps is 20 % short: neither matters once the box has moved 2 %.
   const std::int64_t shear = 200000;
+  const double estimate = 0.8 * shear;
   const auto r = run_reports(16000, 40000, 20000.0, shear, 10000.0, false);
-  RunEta eta(0.8 * shear, 1e5);
+  RunEta eta(estimate, 1e5);
   double last_overall = 0.0;
   int checked = 0;
   for (std::size_t k = 0; k < r.size(); ++k) {
-    const std::optional<double> left =
-        eta.update(r[k].stage, r[k].fraction, r[k].step, r[k].time_s);
+    const std::optional<double> left = feed(eta, r[k]);
     CHECK(eta.overall_fraction() >= last_overall);  // never goes back
     last_overall = eta.overall_fraction();
-    if (r[k].stage == 2 && r[k].fraction >= 0.02 && r[k].fraction < 1.0) {
-      REQUIRE(left);
-      CAPTURE(r[k].fraction);
+    if (r[k].stage != 2 || r[k].fraction >= 1.0) continue;
+    REQUIRE(left);
+    CAPTURE(r[k].fraction);
+    if (r[k].fraction == 0.0) {
+      // No shearing step yet: the estimate at the rate of the stages before (20 000 /s).
+      CHECK(*left == doctest::Approx(with_analysis(estimate / 20000.0, r[k].time_s)));
+    } else if (r[k].fraction < 0.02) {
+      // The stage's own rate (10 000 /s), not the run's.
+      CHECK(*left == doctest::Approx(
+                         with_analysis(estimate * (1.0 - r[k].fraction) / 10000.0, r[k].time_s)));
+    } else {
       CHECK(*left == doctest::Approx(true_left(r, k)).epsilon(1e-9).scale(0.0));
       ++checked;
     }
@@ -82,26 +104,29 @@ TEST_CASE("eta: while shearing, the stage's own pace gives the time left") {
 }
 
 TEST_CASE("eta: a specimen from the cache is timed by its shearing alone") {
-  // No generation or consolidation: the run is the shearing stage. Under the old fixed stage
-  // shares (shearing 60 % of a run after 35 % of it) the eta at half way was 0.27 of the
-  // stage's time, against 0.5 left.
-  const std::int64_t shear = 200000;
-  const auto r = run_reports(0, 0, 1.0, shear, 8000.0, true);
+  // No generation or consolidation run: the step counter jumps to the stored specimen's count
+  // between the first two reports, and that jump is no step rate. Under the old fixed stage
+  // shares (shearing 60 % of a run after 35 % of it) the eta half way was 0.27 of the stage's
+  // time, against 0.5 left. At 20 000 steps/s the first 2 000 shearing steps take 0.1 s, too
+  // short to time; from 4 000 steps on, the stage's rate, then its pace past 2 %.
+  const std::int64_t shear = 1000000;
+  const auto r = run_reports(0, 0, 1.0, shear, 20000.0, true);
   RunEta eta(static_cast<double>(shear), 1e5);
+  int early = 0;
   for (std::size_t k = 0; k < r.size(); ++k) {
-    const std::optional<double> left =
-        eta.update(r[k].stage, r[k].fraction, r[k].step, r[k].time_s);
-    if (r[k].stage < 2 || r[k].step - r[2].step < 1000) {
+    const std::optional<double> left = feed(eta, r[k]);
+    if (r[k].stage < 2 || r[k].step - r[2].step < 4000) {
       CHECK_FALSE(left);  // nothing to measure a rate on yet
       continue;
     }
     if (r[k].stage != 2 || r[k].fraction >= 1.0) continue;
     REQUIRE(left);
     CAPTURE(r[k].fraction);
-    // Before 2 %: the spec's estimate (exact here) at the stage's rate; after: its own pace.
     CHECK(*left == doctest::Approx(true_left(r, k)).epsilon(1e-9).scale(0.0));
-    if (r[k].fraction == 0.5) CHECK(eta.overall_fraction() == doctest::Approx(0.5).epsilon(0.01));
+    if (r[k].fraction < 0.02) ++early;
+    if (r[k].fraction == 0.5) CHECK(eta.overall_fraction() == doctest::Approx(0.5).epsilon(0.02));
   }
+  CHECK(early >= 8);  // the estimate at the stage's rate was used, and right
 }
 
 TEST_CASE("eta: before shearing, the typical preparation steps and the spec's shearing steps") {
@@ -109,11 +134,10 @@ TEST_CASE("eta: before shearing, the typical preparation steps and the spec's sh
   const std::int64_t growth = 10000, consolidation = 50000, shear = 90000;
   const auto r = run_reports(growth, consolidation, 5000.0, shear, 5000.0, false);
   RunEta eta(static_cast<double>(shear), static_cast<double>(growth + consolidation));
-  CHECK_FALSE(eta.update(r[0].stage, r[0].fraction, r[0].step, r[0].time_s));
+  CHECK_FALSE(feed(eta, r[0]));
   int checked = 0;
   for (std::size_t k = 1; k < r.size() && r[k].stage < 2; ++k) {
-    const std::optional<double> left =
-        eta.update(r[k].stage, r[k].fraction, r[k].step, r[k].time_s);
+    const std::optional<double> left = feed(eta, r[k]);
     REQUIRE(left);
     CHECK(*left == doctest::Approx(true_left(r, k)).epsilon(1e-9).scale(0.0));
     ++checked;
@@ -123,9 +147,28 @@ TEST_CASE("eta: before shearing, the typical preparation steps and the spec's sh
   RunEta short_guess(static_cast<double>(shear), 20000.0);
   std::optional<double> left;
   std::size_t k = 0;
-  for (; r[k].stage < 2; ++k)
-    left = short_guess.update(r[k].stage, r[k].fraction, r[k].step, r[k].time_s);
+  for (; r[k].stage < 2; ++k) left = feed(short_guess, r[k]);
   REQUIRE(left);
-  const double shearing = static_cast<double>(shear) / 5000.0;
-  CHECK(*left == doctest::Approx(shearing + 0.01 * (r[k - 1].time_s + shearing)).epsilon(1e-9));
+  CHECK(*left ==
+        doctest::Approx(with_analysis(static_cast<double>(shear) / 5000.0, r[k - 1].time_s))
+            .epsilon(1e-9));
+}
+
+TEST_CASE("eta: the analyses, and fractions past 0..1") {
+  const auto r = run_reports(10000, 20000, 10000.0, 100000, 10000.0, false);
+  RunEta eta(1e5, 3e4);
+  std::size_t k = 0;
+  for (; r[k].stage < 3; ++k) (void)feed(eta, r[k]);
+  // The analysis is allowed 1 % of the time so far, and it is done at its fraction 1.
+  const std::optional<double> start = feed(eta, r[k]);
+  REQUIRE(start);
+  CHECK(*start == doctest::Approx(kAnalysis * r[k].time_s).epsilon(1e-12));
+  CHECK(eta.update(3, 1.0, r[k].step, r[k].time_s + 0.5) == 0.0);
+  CHECK(eta.overall_fraction() == 1.0);
+  // The engine's shearing fraction can pass 1 by the last step's advance: no negative eta.
+  RunEta past(1e5, 3e4);
+  for (k = 0; r[k].stage < 3; ++k) (void)feed(past, r[k]);
+  const std::optional<double> over = past.update(2, 1.02, r[k - 1].step + 10, r[k - 1].time_s);
+  REQUIRE(over);
+  CHECK(*over == doctest::Approx(kAnalysis * r[k - 1].time_s).epsilon(1e-12));
 }
