@@ -261,3 +261,37 @@ TEST_CASE("two threads give the same physics as one") {
   CHECK(mean_wall_stress(*two, kSide) ==
         doctest::Approx(mean_wall_stress(*one, kSide)).epsilon(0.05));
 }
+
+TEST_CASE("rolling resistance off (mu_r = 0) skips its state and work and changes nothing") {
+  // Issue "fast and accurate": no rolling state or work when its coefficient is 0. The same
+  // packing sheared with mu_r = 0 (the rolling model skipped: no springs, no moments) and with
+  // mu_r = 1e-300 through the full rolling law, whose moments are then capped at ~1e-304 N m,
+  // far below a rounding step of the torques from friction (~1e-6 N m): bit for bit the same
+  // motion, on 1 and 2 threads, with energy accounting.
+  for (int threads : {1, 2}) {
+    CAPTURE(threads);
+    std::vector<std::unique_ptr<World>> worlds;
+    for (const double mu_r : {0.0, 1e-300}) {
+      auto w = loaded_box(14, threads);
+      Material m = shear_material();
+      m.rolling_friction = mu_r;
+      w->set_material(m);
+      w->set_energy_tracking(true);
+      w->walls().bodies()[2].velocity = {0.01, 0.0};
+      w->run(2000);
+      worlds.push_back(std::move(w));
+    }
+    const Particles &p = worlds[0]->particles(), &q = worlds[1]->particles();
+    REQUIRE(p.size() == q.size());
+    CHECK(std::memcmp(p.x.data(), q.x.data(), p.size() * sizeof(double)) == 0);
+    CHECK(std::memcmp(p.y.data(), q.y.data(), p.size() * sizeof(double)) == 0);
+    CHECK(std::memcmp(p.omega.data(), q.omega.data(), p.size() * sizeof(double)) == 0);
+    CHECK(worlds[0]->walls().bodies()[0].force.y == worlds[1]->walls().bodies()[0].force.y);
+    CHECK(worlds[0]->energy().tangential_dissipation == worlds[1]->energy().tangential_dissipation);
+    CHECK(worlds[0]->energy().rolling_dissipation == 0.0);
+    // The comparison could fail: the disks spun, so a rolling law with a real limit would act.
+    double spin = 0.0;
+    for (const double w : p.omega) spin = std::max(spin, std::abs(w));
+    CHECK(spin > 0.0);
+  }
+}
