@@ -461,7 +461,9 @@ Hertz hertz(double kn_coef, double r_star, double force) {
 //   pair's and R* the disk's radius. At preset D it is 1.9e7 N/m, 2.9x the pair of smallest disks
 //   (6.6e6) that this estimate used until 2026-12-17, which made the shearing steps 0.58x the
 //   run's. Now 0.99x at D and 0.71-1.08x over presets A-K (22 x 14 mm box, docs/SERVICE.md;
-//   short at 15-50 kPa, for a reason not measured); the scene test holds D within 5 %.
+//   short at 15-50 kPa, where the engine's largest stiffness stays near D's 1.9e7 N/m: the
+//   largest force does not scale with sigma there, why was not measured); the scene test holds
+//   D within 5 %.
 //   The engine's floor
 //   (TimeStepConfig::reference_overlap_ratio) is taken too, as the engine does.
 struct StiffestContact {
