@@ -463,9 +463,7 @@ Hertz hertz(double kn_coef, double r_star, double force) {
 //   run's. Now 0.99x at D and 0.71-1.08x over presets A-K (22 x 14 mm box, docs/SERVICE.md;
 //   short at 15-50 kPa, where the engine's largest stiffness stays near D's 1.9e7 N/m: the
 //   largest force does not scale with sigma there, why was not measured); the scene test holds
-//   D within 5 %.
-//   The engine's floor
-//   (TimeStepConfig::reference_overlap_ratio) is taken too, as the engine does.
+//   D within 5 %. The engine's stiffness floor is taken too, as the engine does.
 struct StiffestContact {
   double overlap_ratio, stiffness, mass;
 };
@@ -475,12 +473,11 @@ StiffestContact stiffest_contact(const DirectShearSetup& d) {
   const double pair = pair_coefficients(d.material).kn_coef;
   const double wall = wall_coefficients(d.material).kn_coef;
   const Hertz smallest_pair = hertz(pair, 0.25 * d_min, force);
-  const double floor_ratio = TimeStepConfig{}.reference_overlap_ratio;  // World::stiffness_floor
   const double r_max = 0.5 * d_max;
   const double stiffness =
       std::max({smallest_pair.stiffness, hertz(pair, 0.25 * d_max, force).stiffness,
-                hertz(wall, r_max, force).stiffness, wall * r_max * std::sqrt(floor_ratio),
-                pair * r_max * std::sqrt(0.5 * floor_ratio)});
+                hertz(wall, r_max, force).stiffness,
+                stiffness_floor(d.material, r_max, TimeStepConfig{}.reference_overlap_ratio)});
   return {smallest_pair.overlap / (0.5 * d_min), stiffness,
           d.material.density * std::numbers::pi * 0.25 * d_min * d_min * d.thickness};
 }
@@ -493,17 +490,10 @@ double estimated_overlap_ratio(const JobSpec& s) {
 double estimated_shear_steps(const JobSpec& s) {
   const DirectShearSetup d = to_setup(s);
   const StiffestContact c = stiffest_contact(d);
-  // The engine's bound (World::critical_step_for): the smaller of the normal and the
-  // tangential-rotational mode of the smallest disks at the largest stiffness.
-  const double bn = d.material.damping_ratio_normal;
-  const double bt = d.material.damping_ratio_shear * std::sqrt(3.0);
-  const double bound =
-      std::min(std::sqrt(2.0 * c.mass / c.stiffness) * (std::sqrt(1.0 + bn * bn) - bn),
-               2.0 * std::sqrt(c.mass / (6.0 * c.stiffness)) * (std::sqrt(1.0 + bt * bt) - bt));
   // The shearing stage's step: its own safety when given.
   const double safety =
       d.shear_time_step_safety > 0.0 ? d.shear_time_step_safety : d.time_step_safety;
-  const double dt = safety * bound;
+  const double dt = safety * damped_critical_step(d.material, c.mass, c.stiffness);
   return d.max_displacement / (d.shear_velocity * dt);
 }
 

@@ -1,5 +1,6 @@
 #include "material.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace shearbox {
@@ -32,6 +33,27 @@ ContactCoefficients wall_coefficients(const Material& m) {
   const double e = youngs_modulus(m);
   const double nu = m.poisson;
   return make(e / (1.0 - nu * nu), m.shear_modulus / (2.0 - nu), m, m.wall_friction);
+}
+
+double damped_critical_step(const Material& m, double mass, double k) {
+  // Explicit (symplectic Euler) stability bound of a damped oscillator: dt < (2 / w) (sqrt(1 +
+  // z^2) - z), w = sqrt(k / m_eff), z = c / (2 sqrt(k m_eff)). Stiffest modes of the smallest
+  // disks (mass m) at stiffness k (docs/NUMERICS.md derives both):
+  //  - normal, a pair of smallest disks: m_eff = m* = m / 2, z = beta_n;
+  //  - tangential with rolling, same pair: 1/m_eff = 1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j = 6/m,
+  //    z = beta_t sqrt(m* / m_eff) = beta_t sqrt(3).
+  // Undamped this is sqrt(2 m / k) and 2 sqrt(m / (6 k)); the bare 2 sqrt(m / k) of physics.md
+  // §2.5 is larger than both, and with beta = 1 about 9x larger than the tangential bound.
+  const double bn = m.damping_ratio_normal, bt = m.damping_ratio_shear * std::sqrt(3.0);
+  const double normal = std::sqrt(2.0 * mass / k) * (std::sqrt(1.0 + bn * bn) - bn);
+  const double tangential = 2.0 * std::sqrt(mass / (6.0 * k)) * (std::sqrt(1.0 + bt * bt) - bt);
+  return std::min(normal, tangential);
+}
+
+double stiffness_floor(const Material& m, double r_max, double ratio) {
+  // kn = kn_coef sqrt(R* delta) at delta = ratio * r_max.
+  return std::max(wall_coefficients(m).kn_coef * r_max * std::sqrt(ratio),
+                  pair_coefficients(m).kn_coef * r_max * std::sqrt(0.5 * ratio));
 }
 
 }  // namespace shearbox

@@ -167,11 +167,7 @@ void World::set_material(const Material& material) {
 }
 
 double World::stiffness_floor() const {
-  // kn = kn_coef sqrt(R* delta): a wall contact of the largest disk (R* = r) and a pair of the
-  // largest disks (R* = r/2), both at delta = ratio * r.
-  const double ratio = config_.time_step.reference_overlap_ratio;
-  return std::max(wall_coef_.kn_coef * r_max_ * std::sqrt(ratio),
-                  pair_coef_.kn_coef * r_max_ * std::sqrt(0.5 * ratio));
+  return shearbox::stiffness_floor(material_, r_max_, config_.time_step.reference_overlap_ratio);
 }
 
 void World::set_time_step_safety(double safety) {
@@ -187,19 +183,7 @@ double World::critical_time_step() const {
 }
 
 double World::critical_step_for(double k) const {
-  // Explicit (symplectic Euler) stability bound of a damped oscillator: dt < (2 / w) (sqrt(1 +
-  // z^2) - z), w = sqrt(k / m_eff), z = c / (2 sqrt(k m_eff)). Stiffest modes of the smallest
-  // disks (mass m) at stiffness k (docs/NUMERICS.md derives both):
-  //  - normal, a pair of smallest disks: m_eff = m* = m / 2, z = beta_n;
-  //  - tangential with rolling, same pair: 1/m_eff = 1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j = 6/m,
-  //    z = beta_t sqrt(m* / m_eff) = beta_t sqrt(3).
-  // Undamped this is sqrt(2 m / k) and 2 sqrt(m / (6 k)); the bare 2 sqrt(m / k) of physics.md
-  // §2.5 is larger than both, and with beta = 1 about 9x larger than the tangential bound.
-  const double bn = material_.damping_ratio_normal,
-               bt = material_.damping_ratio_shear * std::sqrt(3.0);
-  const double normal = std::sqrt(2.0 * m_min_ / k) * (std::sqrt(1.0 + bn * bn) - bn);
-  const double tangential = 2.0 * std::sqrt(m_min_ / (6.0 * k)) * (std::sqrt(1.0 + bt * bt) - bt);
-  return std::min(normal, tangential);
+  return damped_critical_step(material_, m_min_, k);
 }
 
 void World::prepare() {
