@@ -8,6 +8,48 @@ namespace shearbox {
 
 namespace {
 double deg(double rad) { return rad * 180.0 / std::numbers::pi; }
+
+// Records land on the first step past each interval, so "u >= end - 2 mm" would hinge on
+// sub-step overshoots (of order 1e-4 mm) of two records; 1e-3 mm is far below the 0.05 mm
+// record spacing and far above a step's travel.
+constexpr double kPositionToleranceMm = 1e-3;
+
+// First record of the final run of records whose local |dv/du| stays below the threshold, if
+// that run is long enough to count as the critical state; nullopt otherwise.
+std::optional<std::size_t> critical_window_start(const std::vector<BoundaryPoint>& c,
+                                                 const BoundaryAnalysisOptions& o) {
+  const double h = o.psi_fit_half_width_mm;
+  const double end = c.back().displacement_mm;
+  std::size_t first = c.size();
+  for (std::size_t k = c.size(); k-- > 0;) {
+    const double u = c[k].displacement_mm;
+    const auto slope = local_slope(c, std::max(0.0, u - h), std::min(end, u + h));
+    if (!slope || std::abs(*slope) >= o.critical_dilation_rate) break;
+    first = k;
+  }
+  const double needed = std::max(o.critical_min_window_mm, o.critical_min_window_fraction * end);
+  if (first < c.size() && end - c[first].displacement_mm >= needed) return first;
+  return std::nullopt;
+}
+
+// The critical values are the means over records first..end, whichever rule chose first.
+void set_critical_state(const std::vector<BoundaryPoint>& c, const BoundaryAnalysisOptions& o,
+                        BoundaryParameters& b) {
+  const std::optional<std::size_t> reached = critical_window_start(c, o);
+  b.critical_state_reached = reached.has_value();
+  b.critical_source = reached ? "critical_state" : "end_of_test";
+  const std::size_t first = reached ? *reached : end_of_test_start(c, o.end_of_test_window_mm);
+  double ratio = 0.0, tau = 0.0;
+  for (std::size_t k = first; k < c.size(); ++k) {
+    ratio += c[k].stress_ratio;
+    tau += c[k].shear_stress_kPa;
+  }
+  const double n = static_cast<double>(c.size() - first);
+  b.critical_stress_ratio = ratio / n;
+  b.critical_phi_ds_deg = deg(std::atan(ratio / n));
+  b.critical_shear_stress_kPa = tau / n;
+  b.critical_from_mm = c[first].displacement_mm;
+}
 }  // namespace
 
 std::vector<BoundaryPoint> boundary_curves(const std::vector<ShearRecord>& records,
@@ -51,6 +93,14 @@ std::optional<double> local_slope(const std::vector<BoundaryPoint>& c, double x0
   return (n * sxy - sx * sy) / den;
 }
 
+std::size_t end_of_test_start(const std::vector<BoundaryPoint>& c, double window_mm) {
+  if (c.empty()) return 0;
+  const double from = c.back().displacement_mm - window_mm - kPositionToleranceMm;
+  std::size_t first = c.size() - 1;  // the last record always counts
+  while (first > 0 && c[first - 1].displacement_mm >= from) --first;
+  return first;
+}
+
 BoundaryParameters boundary_parameters(const std::vector<BoundaryPoint>& c,
                                        const BoundaryAnalysisOptions& o) {
   BoundaryParameters b{};
@@ -67,29 +117,7 @@ BoundaryParameters boundary_parameters(const std::vector<BoundaryPoint>& c,
   b.peak_psi_deg = deg(std::atan(
       local_slope(c, peak->displacement_mm - h, peak->displacement_mm + h).value_or(0.0)));
 
-  // Critical state: walk back from the end while the local dilation rate stays small.
-  const double end = c.back().displacement_mm;
-  std::size_t first = c.size();
-  for (std::size_t k = c.size(); k-- > 0;) {
-    const double u = c[k].displacement_mm;
-    const auto slope = local_slope(c, std::max(0.0, u - h), std::min(end, u + h));
-    if (!slope || std::abs(*slope) >= o.critical_dilation_rate) break;
-    first = k;
-  }
-  const double needed = std::max(o.critical_min_window_mm, o.critical_min_window_fraction * end);
-  b.critical_state_reached = first < c.size() && end - c[first].displacement_mm >= needed;
-  if (b.critical_state_reached) {
-    double ratio = 0.0, tau = 0.0;
-    for (std::size_t k = first; k < c.size(); ++k) {
-      ratio += c[k].stress_ratio;
-      tau += c[k].shear_stress_kPa;
-    }
-    const double n = static_cast<double>(c.size() - first);
-    b.critical_stress_ratio = ratio / n;
-    b.critical_phi_ds_deg = deg(std::atan(ratio / n));
-    b.critical_shear_stress_kPa = tau / n;
-    b.critical_from_mm = c[first].displacement_mm;
-  }
+  set_critical_state(c, o, b);
 
   double diff = 0.0, upper = 0.0;
   for (const BoundaryPoint& p : c) {

@@ -35,6 +35,7 @@ constexpr Column kColumns[] = {
 };
 
 json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+json text_or_null(const std::string& s) { return s.empty() ? json(nullptr) : json(s); }
 }  // namespace
 
 const json& parameter_units() {
@@ -53,6 +54,7 @@ const json& parameter_units() {
       {"critical_phi_ds_deg", "deg"},
       {"critical_shear_stress_kPa", "kPa"},
       {"critical_state_reached", ""},
+      {"critical_source", ""},
       {"critical_from_mm", "mm"},
       {"inertial_number", ""},
       {"shear_velocity_mm_per_min", "mm/min"},
@@ -200,28 +202,23 @@ void window_parameters(const std::vector<WindowRecord>& w, const BoundaryParamet
   p["window_peak_ratio_ds"] = w[peak_ds].stress.ratio_ds;
   p["window_peak_phi_ds_deg"] = deg(w[peak_ds].stress.phi_ds);
   p["peak_beta_deg"] = deg(s.beta);
-  // Critical phi_ps: the mean over the boundary's critical-state range when it was reached;
-  // for the flow rule otherwise the mean over the last 20 % of the run, said so.
-  auto mean_phi_ps_from = [&](double u0) {
+  // Critical phi_ps: the mean over the records the boundary's critical values average (its
+  // critical-state window, or the last 2 mm when the criterion is not met), so the window and the
+  // boundary describe the same part of the test; the flow rule uses it too. Compared in mm, as
+  // the boundary computed critical_from_mm, so its first record is included exactly.
+  auto mean_phi_ps_from = [&](double from_mm) {
     double sum = 0.0;
     int n = 0;
     for (const WindowRecord& r : w)
-      if (r.displacement >= u0) {
+      if (r.displacement * 1e3 >= from_mm) {
         sum += r.stress.phi_ps;
         ++n;
       }
     return n > 0 ? sum / n : kNaN;
   };
-  double phi_crit = kNaN;
-  if (b.critical_state_reached && b.critical_from_mm) {
-    phi_crit = mean_phi_ps_from(*b.critical_from_mm * 1e-3);
-    p["window_critical_phi_ps_deg"] = number_or_null(deg(phi_crit));
-    p["flow_rule_critical_source"] = "critical_state";
-  } else {
-    p["window_critical_phi_ps_deg"] = nullptr;
-    phi_crit = mean_phi_ps_from(0.8 * w.back().displacement);
-    p["flow_rule_critical_source"] = "end_of_test";
-  }
+  const double phi_crit = b.critical_from_mm ? mean_phi_ps_from(*b.critical_from_mm) : kNaN;
+  p["window_critical_phi_ps_deg"] = number_or_null(deg(phi_crit));
+  p["flow_rule_critical_source"] = text_or_null(b.critical_source);
   p["flow_rule_phi_crit_deg"] = number_or_null(deg(phi_crit));
   const std::optional<Dilatancy>& d = w[peak].dilatancy;
   p["theta_C_deg"] = deg(0.5 * (s.phi_ps - s.beta));
@@ -356,6 +353,7 @@ JobResult analyse(const JobSpec& spec, const DirectShearResult& run, const Windo
   p["peak_vertical_displacement_mm"] = b.peak_vertical_displacement_mm;
   p["peak_psi_deg"] = b.peak_psi_deg;
   p["critical_state_reached"] = b.critical_state_reached;
+  p["critical_source"] = text_or_null(b.critical_source);
   p["critical_stress_ratio"] = optional_number(b.critical_stress_ratio);
   p["critical_phi_ds_deg"] = optional_number(b.critical_phi_ds_deg);
   p["critical_shear_stress_kPa"] = optional_number(b.critical_shear_stress_kPa);

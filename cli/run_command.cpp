@@ -43,6 +43,17 @@ int problem(int exit_code, const json& doc) {
   return exit_code;
 }
 
+// The critical phi_ds for the one-line summary; an end-of-test value says so, as the result does.
+std::string critical_text(const json& p) {
+  const json phi = p.value("critical_phi_ds_deg", json(nullptr));
+  if (!phi.is_number()) return "not available";
+  const bool end_of_test = p.value("critical_source", json(nullptr)) == "end_of_test";
+  char text[64];
+  std::snprintf(text, sizeof text, "%.1f deg%s", phi.get<double>(),
+                end_of_test ? " (end of test)" : "");
+  return text;
+}
+
 int usage_problem(const std::string& detail) {
   return problem(2, {{"type", "/problems/usage"},
                      {"title", "Invalid command line"},
@@ -201,11 +212,8 @@ int run_command(int argc, char** argv) {
       "peak phi_ds %.1f deg at %.2f mm, critical phi_ds %s, peak psi %.1f deg; "
       "%zu particles, porosity %.3f%s; %.0f s\nresults in %s/\n",
       p["peak_phi_ds_deg"].get<double>(), p["peak_displacement_mm"].get<double>(),
-      p["critical_phi_ds_deg"].is_null()
-          ? "not reached"
-          : (std::to_string(p["critical_phi_ds_deg"].get<double>()).substr(0, 4) + " deg").c_str(),
-      p["peak_psi_deg"].get<double>(), p["particle_count"].get<std::size_t>(),
-      p["porosity"].get<double>(),
+      critical_text(p).c_str(), p["peak_psi_deg"].get<double>(),
+      p["particle_count"].get<std::size_t>(), p["porosity"].get<double>(),
       p["specimen_from_cache"].get<bool>() ? " (specimen from the cache)" : "",
       p["wall_time_s"].get<double>(), out_dir.c_str());
   return 0;

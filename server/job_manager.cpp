@@ -28,9 +28,10 @@ int stage_index(std::string_view stage) {
 // The key parameters of a succeeded job, shown in its status document.
 json summary_of(const json& parameters) {
   json s = json::object();
-  for (const char* name : {"peak_phi_ds_deg", "peak_displacement_mm", "peak_shear_stress_kPa",
-                           "peak_stress_ratio", "critical_phi_ds_deg", "critical_state_reached",
-                           "peak_psi_deg", "particle_count", "porosity", "wall_time_s"})
+  for (const char* name :
+       {"peak_phi_ds_deg", "peak_displacement_mm", "peak_shear_stress_kPa", "peak_stress_ratio",
+        "critical_phi_ds_deg", "critical_state_reached", "critical_source", "peak_psi_deg",
+        "particle_count", "porosity", "wall_time_s"})
     if (parameters.is_object() && parameters.contains(name)) s[name] = parameters[name];
   return s;
 }

@@ -474,40 +474,39 @@ void Service::build_routes() {
                    {{"job_id", id}, {"order", names}, {"columns", columns}, {"units", units}});
        }});
 
-  routes_.push_back({"GET",
-                     "/v1/jobs/{id}/parameters",
-                     "getParameters",
-                     "Derived strength and dilatancy parameters, each with unit (and displacement)",
-                     {},
-                     {200, 404, 409},
-                     false,
-                     [&store, section](const Request&, Response& res, const Params& p) {
-                       const std::string& id = p.at(0);
-                       const std::optional<std::string> text = section(res, id, "parameters");
-                       if (!text) return;
-                       const json params = json::parse(*text);
-                       const json units = json::parse(
-                           store.result(id, "parameter_units").value_or("{}"), nullptr, false);
-                       json out = json::object();
-                       for (const auto& [name, value] : params.items()) {
-                         json entry = {{"value", value},
-                                       {"unit", units.is_object() ? units.value(name, "") : ""}};
-                         // Where a value was taken at a point of the test, say where (physics.md
-                         // §4).
-                         const bool peak = name.rfind("peak_", 0) == 0 &&
-                                           name != "peak_displacement_mm" &&
-                                           name != "peak_vertical_displacement_mm";
-                         const bool critical = name.rfind("critical_", 0) == 0 &&
-                                               name != "critical_from_mm" &&
-                                               name != "critical_state_reached";
-                         if (peak && params.contains("peak_displacement_mm"))
-                           entry["displacement_mm"] = params["peak_displacement_mm"];
-                         if (critical && params.contains("critical_from_mm"))
-                           entry["from_displacement_mm"] = params["critical_from_mm"];
-                         out[name] = entry;
-                       }
-                       send_json(res, 200, {{"job_id", id}, {"parameters", out}});
-                     }});
+  routes_.push_back(
+      {"GET",
+       "/v1/jobs/{id}/parameters",
+       "getParameters",
+       "Derived strength and dilatancy parameters, each with unit (and displacement)",
+       {},
+       {200, 404, 409},
+       false,
+       [&store, section](const Request&, Response& res, const Params& p) {
+         const std::string& id = p.at(0);
+         const std::optional<std::string> text = section(res, id, "parameters");
+         if (!text) return;
+         const json params = json::parse(*text);
+         const json units =
+             json::parse(store.result(id, "parameter_units").value_or("{}"), nullptr, false);
+         json out = json::object();
+         for (const auto& [name, value] : params.items()) {
+           json entry = {{"value", value},
+                         {"unit", units.is_object() ? units.value(name, "") : ""}};
+           // Where a value was taken at a point of the test, say where (physics.md
+           // §4).
+           const bool peak = name.rfind("peak_", 0) == 0 && name != "peak_displacement_mm" &&
+                             name != "peak_vertical_displacement_mm";
+           const bool critical = name.rfind("critical_", 0) == 0 && name != "critical_from_mm" &&
+                                 name != "critical_state_reached" && name != "critical_source";
+           if (peak && params.contains("peak_displacement_mm"))
+             entry["displacement_mm"] = params["peak_displacement_mm"];
+           if (critical && params.contains("critical_from_mm"))
+             entry["from_displacement_mm"] = params["critical_from_mm"];
+           out[name] = entry;
+         }
+         send_json(res, 200, {{"job_id", id}, {"parameters", out}});
+       }});
 
   routes_.push_back({"GET",
                      "/v1/jobs/{id}/bands",

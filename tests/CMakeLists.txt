@@ -30,13 +30,15 @@ shearbox_test(engine_tests
 # equal the all-pairs search" took 48 s against 15 s, run side by side on the two cores.
 set_target_properties(engine_tests PROPERTIES SHEARBOX_HOT ON)
 
-shearbox_test(api_tests api/test_job_spec.cpp api/test_analysis_switches.cpp)
+shearbox_test(api_tests api/test_job_spec.cpp api/test_analysis_switches.cpp
+             api/test_critical_state.cpp)
 shearbox_test(analysis_tests
   analysis/test_window_stress.cpp
   analysis/test_strain.cpp
   analysis/test_dilatancy.cpp
   analysis/test_fabric.cpp
-  analysis/test_bands.cpp)
+  analysis/test_bands.cpp
+  analysis/test_boundary.cpp)
 # The scene cases share one simulated test run, so ctest runs this binary whole (one process)
 # instead of one process per case, which would repeat the run for each.
 add_executable(scene_tests scene/test_direct_shear.cpp)

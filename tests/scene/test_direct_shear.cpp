@@ -116,13 +116,12 @@ TEST_CASE("the curves are consistent with the parameters") {
   // Dense specimen: it dilates up to the peak.
   CHECK(p["peak_psi_deg"].get<double>() > 0.0);
   CHECK(peak->vertical_displacement_mm > c.front().vertical_displacement_mm);
-  if (p["critical_state_reached"].get<bool>()) {
-    CHECK(p["critical_phi_ds_deg"].is_number());
-    CHECK(p["critical_phi_ds_deg"].get<double>() <= p["peak_phi_ds_deg"].get<double>());
-  } else {
-    CHECK(p["critical_phi_ds_deg"].is_null());
-    CHECK(p["critical_from_mm"].is_null());
-  }
+  // A critical state in every result: the criterion's window, or the end of the test.
+  REQUIRE(p["critical_phi_ds_deg"].is_number());
+  CHECK(p["critical_phi_ds_deg"].get<double>() <= p["peak_phi_ds_deg"].get<double>());
+  REQUIRE(p["critical_from_mm"].is_number());
+  CHECK(p["critical_source"] ==
+        (p["critical_state_reached"].get<bool>() ? "critical_state" : "end_of_test"));
   // Records every 0.05 mm.
   for (std::size_t k = 2; k < c.size(); ++k)
     CHECK(c[k].displacement_mm - c[k - 1].displacement_mm ==

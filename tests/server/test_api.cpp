@@ -68,6 +68,8 @@ TEST_CASE("the status goes queued -> running -> succeeded with monotone progress
   const json done = status(c, id);
   CHECK(done["finished"].is_string());
   CHECK(done["summary"]["peak_phi_ds_deg"] == 30.5);
+  CHECK(done["summary"]["critical_phi_ds_deg"] == 24.5);
+  CHECK(done["summary"]["critical_source"] == "end_of_test");
   CHECK(done["error"].is_null());
   CHECK(done["links"].contains("curves"));
   CHECK_FALSE(done["links"].contains("cancel"));
@@ -468,6 +470,10 @@ TEST_CASE("result routes: curves as JSON and CSV with column selection, paramete
   CHECK(params["parameters"]["peak_phi_ds_deg"]["unit"] == "deg");
   CHECK(params["parameters"]["peak_phi_ds_deg"]["displacement_mm"] == 0.2);
   CHECK(params["parameters"]["peak_shear_stress_kPa"]["unit"] == "kPa");
+  // Critical values say where their averaging began; the source is a label, not a value.
+  CHECK(params["parameters"]["critical_phi_ds_deg"]["from_displacement_mm"] == 0.1);
+  CHECK(params["parameters"]["critical_source"]["value"] == "end_of_test");
+  CHECK_FALSE(params["parameters"]["critical_source"].contains("from_displacement_mm"));
 
   CHECK(body_of(c.Get(base + "/bands"))["bands"]["theta_C_deg"] == 30.0);
   const json fields = body_of(c.Get(base + "/fields"));
@@ -693,4 +699,27 @@ TEST_CASE("an exception in a handler is a 500 problem document that leaks nothin
   CHECK(r->body.find("parse") == std::string::npos);
   CHECK_FALSE(r->has_header("EXCEPTION_WHAT"));
   CHECK(c.Get("/v1/jobs/" + id + "/curves")->status == 200);  // and it goes on serving
+}
+
+TEST_CASE("a job stored before the end-of-test fallback keeps its null critical values") {
+  TempDir dir;
+  ScriptedEngine engine;
+  engine.release = true;
+  TestServer srv(dir.file("jobs.db"), scripted(engine));
+  auto c = srv.client();
+  const std::string id = submit(c);
+  REQUIRE(eventually([&] { return has_status(c, id, "succeeded"); }));
+  {
+    // The parameters an older version stored: no critical_source, a null critical value.
+    server::Connection db(dir.file("jobs.db"), false, 5000);
+    db.prepare("UPDATE results SET content = ?3 WHERE job_id = ?1 AND section = ?2")
+        .bind(1, id)
+        .bind(2, "parameters")
+        .bind(3, R"({"critical_phi_ds_deg":null,"critical_state_reached":false})")
+        .run();
+  }
+  const json params = body_of(c.Get("/v1/jobs/" + id + "/parameters"))["parameters"];
+  CHECK(params["critical_phi_ds_deg"]["value"].is_null());
+  CHECK(params["critical_state_reached"]["value"] == false);
+  CHECK_FALSE(params.contains("critical_source"));
 }

@@ -118,6 +118,12 @@ TEST_CASE("life cycle with the engine: monotone progress, every result route, hi
   CHECK(params["peak_phi_ds_deg"]["value"] == done["summary"]["peak_phi_ds_deg"]);
   CHECK(params["peak_phi_ds_deg"]["displacement_mm"] == params["peak_displacement_mm"]["value"]);
   CHECK(params["particle_count"]["value"].get<int>() > 0);
+  // A critical state in every succeeded result, said where it comes from.
+  CHECK(params["critical_phi_ds_deg"]["value"].is_number());
+  CHECK(params["critical_phi_ds_deg"]["from_displacement_mm"] ==
+        params["critical_from_mm"]["value"]);
+  CHECK(params["critical_source"]["value"] == done["summary"]["critical_source"]);
+  CHECK(done["summary"]["critical_phi_ds_deg"].is_number());
 
   // Bands, fields, columns: served when the analysis computed them, "not computed" otherwise.
   for (const char* section : {"/bands", "/fields", "/columns"}) {
