@@ -3,6 +3,7 @@ add_library(shearbox_analysis STATIC
   boundary.cpp
   dilatancy.cpp
   fabric.cpp
+  relative_density.cpp
   strain_grid.cpp
   window_series.cpp
   window_stress.cpp)

@@ -4,6 +4,7 @@
 #include <memory>
 #include <sstream>
 
+#include "analysis/relative_density.hpp"
 #include "api/result_json.hpp"
 #include "engine/direct_shear.hpp"
 #include "engine/errors.hpp"
@@ -16,6 +17,31 @@ std::size_t increment_half_records(double record_interval_mm) {
   // physics.md §4's +-0.25 mm for the boundary psi, in records; at least one.
   return static_cast<std::size_t>(std::max(1.0, std::round(0.25 / record_interval_mm)));
 }
+
+namespace {
+// A relative density no preparation reaches at this stress: typed, naming the field, with the
+// reachable range in the request's terms (percent).
+json out_of_reach_problem(const JobSpec& spec, const PreparationOutOfReach& e) {
+  const DensityLimits limits = density_limits(spec.specimen.dmax_over_dmin);
+  auto dr = [&](double void_ratio) {
+    return std::isfinite(void_ratio) ? json(relative_density_percent(void_ratio, limits))
+                                     : json(nullptr);
+  };
+  std::ostringstream detail;
+  detail << "no preparation reaches relative_density " << *spec.specimen.relative_density
+         << " % at " << spec.test.normal_stress_kPa << " kPa (within " << kRelativeDensityTolerance
+         << " points); the closest was " << relative_density_percent(e.closest(), limits) << " %";
+  return {{"type", "/problems/preparation-out-of-reach"},
+          {"title", "The requested density cannot be prepared"},
+          {"status", 422},
+          {"detail", detail.str()},
+          {"errors",
+           json::array({{{"pointer", "/specimen/relative_density"}, {"detail", detail.str()}}})},
+          {"closest_relative_density", dr(e.closest())},
+          {"densest_relative_density", dr(e.densest())},
+          {"loosest_relative_density", dr(e.loosest())}};
+}
+}  // namespace
 
 JobFailed::JobFailed(json problem)
     : std::runtime_error(problem.value("detail", std::string("the run failed"))),
@@ -57,6 +83,8 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
                      {"title", "A stage of the test did not finish"},
                      {"status", 500},
                      {"detail", e.what()}});
+  } catch (const PreparationOutOfReach& e) {
+    throw JobFailed(out_of_reach_problem(spec, e));
   } catch (const InvalidSetup& e) {
     throw JobFailed({{"type", "/problems/invalid-setup"},
                      {"title", "The engine rejected the setup"},

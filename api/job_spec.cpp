@@ -1,5 +1,7 @@
 #include "job_spec.hpp"
 
+#include "analysis/relative_density.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -38,8 +40,11 @@ const std::vector<Field>& fields() {
       SB_FIELD("/specimen/dmax_over_dmin", "", 1, 5, false,
                "size ratio, diameters uniform by number", specimen.dmax_over_dmin),
       SB_FIELD("/specimen/consolidation_friction", "", 0, 1, false,
-               "friction during generation and consolidation (Table 1 mu_p)",
+               "friction during consolidation under the platen (Table 1 mu_p)",
                specimen.consolidation_friction),
+      SB_FIELD("/specimen/growth_friction", "", 0, 1, false,
+               "friction while the disks grow, before consolidation (docs/SCENE.md)",
+               specimen.growth_friction),
       SB_FIELD("/specimen/thickness_mm", "mm", 0.01, 10000, false,
                "out-of-plane thickness b of the disks", specimen.thickness_mm),
       SB_FIELD("/specimen/tooth_height_mm", "mm", 0, 10, false, "sawtooth platen tooth height",
@@ -237,6 +242,17 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
         }
         continue;
       }
+      if (fptr == "/specimen/relative_density") {
+        if (v.is_null()) {
+          spec.specimen.relative_density.reset();
+        } else if (!v.is_number() ||
+                   !(v.get<double>() >= 0.0 && v.get<double>() <= kRelativeDensityMax)) {
+          errors.push_back({fptr, "must be null or a number in [0, 150] %, got " + describe(v)});
+        } else {
+          spec.specimen.relative_density = v.get<double>();
+        }
+        continue;
+      }
       if (fptr == "/numerics/shear_time_step_safety") {
         if (v.is_null()) {
           spec.numerics.shear_time_step_safety.reset();
@@ -313,6 +329,13 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
 
   // Cross-field rules and hard limits.
   const SpecimenSpec& sp = spec.specimen;
+  // A density is prepared by searching the frictions: a request may give one or the other.
+  if (sp.relative_density)
+    for (const char* f : {"/specimen/consolidation_friction", "/specimen/growth_friction"})
+      if (request.contains(json::json_pointer(f)))
+        errors.push_back({f,
+                          "must not be given with /specimen/relative_density, which sets the "
+                          "preparation's frictions itself"});
   const double d_max = 2.0 * sp.d50_mm * sp.dmax_over_dmin / (1.0 + sp.dmax_over_dmin);
   if (sp.box_height_mm < 8.0 * d_max)
     errors.push_back({"/specimen/box_height_mm", "must be at least 8 largest diameters (" +
@@ -384,6 +407,8 @@ json to_json(const JobSpec& s) {
   }
   j["test"]["shear_velocity_mm_per_min"] =
       s.test.shear_velocity_mm_per_min ? json(*s.test.shear_velocity_mm_per_min) : json(nullptr);
+  j["specimen"]["relative_density"] =
+      s.specimen.relative_density ? json(*s.specimen.relative_density) : json(nullptr);
   j["numerics"]["shear_time_step_safety"] =
       s.numerics.shear_time_step_safety ? json(*s.numerics.shear_time_step_safety) : json(nullptr);
   j["analysis"]["snapshots_mm"] = s.analysis.snapshots_mm;
@@ -403,6 +428,19 @@ double inertial_number_of(const JobSpec& s) {
          std::sqrt(s.material.density_kg_m3 / (s.test.normal_stress_kPa * 1e3));
 }
 
+namespace {
+// A target relative density as the engine's target void ratio (analysis/relative_density.hpp),
+// with the search starting where the reference stress's line would put it: p = 0 gives 100 %
+// there and p = kMaxPreparationFriction 0 %.
+void set_density_target(DirectShearSetup& d, double dr) {
+  const DensityLimits limits = density_limits(d.dmax_over_dmin);
+  d.target_void_ratio = void_ratio_for(dr, limits);
+  d.target_void_ratio_tolerance = 0.01 * kRelativeDensityTolerance * (limits.e_max - limits.e_min);
+  d.preparation_friction_guess =
+      std::clamp(kMaxPreparationFriction * (1.0 - 0.01 * dr), 0.0, kMaxPreparationFriction);
+}
+}  // namespace
+
 DirectShearSetup to_setup(const JobSpec& s) {
   DirectShearSetup d;
   d.box_length = s.specimen.box_length_mm * 1e-3;
@@ -413,6 +451,8 @@ DirectShearSetup to_setup(const JobSpec& s) {
   d.tooth_height = s.specimen.tooth_height_mm * 1e-3;
   d.tooth_pitch = s.specimen.tooth_pitch_mm * 1e-3;
   d.consolidation_friction = s.specimen.consolidation_friction;
+  d.growth_friction = s.specimen.growth_friction;
+  if (s.specimen.relative_density) set_density_target(d, *s.specimen.relative_density);
   d.material.density = s.material.density_kg_m3;
   d.material.shear_modulus = s.material.shear_modulus_GPa * 1e9;
   d.material.poisson = s.material.poisson;
@@ -497,8 +537,13 @@ double estimated_shear_steps(const JobSpec& s) {
   return d.max_displacement / (d.shear_velocity * dt);
 }
 
+double expected_preparations(const JobSpec& s) { return s.specimen.relative_density ? 3.0 : 1.0; }
+double max_preparations(const JobSpec& s) {
+  return s.specimen.relative_density ? DirectShearSetup{}.max_preparation_tries : 1.0;
+}
+
 double estimated_particle_steps(const JobSpec& s) {
-  const double steps = estimated_shear_steps(s) + kPrepStepsBound;
+  const double steps = estimated_shear_steps(s) + max_preparations(s) * kPrepStepsBound;
   return steps * static_cast<double>(direct_shear_particle_count(to_setup(s)));
 }
 

@@ -21,6 +21,10 @@ struct SpecimenSpec {
   double d50_mm = 0.7;
   double dmax_over_dmin = 3.0;
   double consolidation_friction = 0.0;
+  double growth_friction = 0.0;
+  // Percent; when given the preparation reaches it (docs/SCENE.md "Preparation to a density")
+  // and the two frictions above are not used.
+  std::optional<double> relative_density;
   double thickness_mm = 1000.0;
   double tooth_height_mm = 0.7;
   double tooth_pitch_mm = 1.4;
@@ -153,6 +157,13 @@ double estimated_overlap_ratio(const JobSpec& spec);
 // 0.3-1.5e5 over the presets. The run-time limit takes the bound, the eta the typical figure.
 constexpr double kPrepStepsBound = 2e5;
 constexpr double kPrepStepsTypical = 1e5;
+// Preparations a run makes: one, or up to the engine's max_preparation_tries for a target
+// relative density, typically three (docs/SCENE.md).
+double expected_preparations(const JobSpec& spec);
+double max_preparations(const JobSpec& spec);
+// [choice] A requested relative density is reached within this many points (the issue's +-3).
+inline constexpr double kRelativeDensityTolerance = 3.0;
+inline constexpr double kRelativeDensityMax = 150.0;
 // Estimated steps of the shearing stage: max displacement / (shear velocity x its step).
 double estimated_shear_steps(const JobSpec& spec);
 // Estimated engine work (particle-steps) of a run, for the run-time limit.

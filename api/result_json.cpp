@@ -1,5 +1,7 @@
 #include "result_json.hpp"
 
+#include "analysis/relative_density.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -44,6 +46,12 @@ const json& parameter_units() {
       {"porosity", ""},
       {"void_ratio", ""},
       {"coordination_number", ""},
+      {"order_psi6", ""},
+      {"relative_density", "%"},
+      {"preparation_version", ""},
+      {"preparation_growth_friction", ""},
+      {"preparation_consolidation_friction", ""},
+      {"preparation_tries", ""},
       {"peak_stress_ratio", ""},
       {"peak_phi_ds_deg", "deg"},
       {"peak_displacement_mm", "mm"},
@@ -342,6 +350,13 @@ JobResult analyse(const JobSpec& spec, const DirectShearResult& run, const Windo
   p["porosity"] = run.specimen.porosity;
   p["void_ratio"] = run.specimen.void_ratio;
   p["coordination_number"] = run.specimen.coordination_number;
+  p["order_psi6"] = run.specimen.order_psi6;
+  p["relative_density"] = relative_density_percent(run.specimen.void_ratio,
+                                                   density_limits(spec.specimen.dmax_over_dmin));
+  p["preparation_version"] = kPreparationVersion;
+  p["preparation_growth_friction"] = run.specimen.growth_friction;
+  p["preparation_consolidation_friction"] = run.specimen.consolidation_friction;
+  p["preparation_tries"] = run.specimen.preparation_tries;
   p["specimen_height_mm"] = run.specimen.height * 1e3;
   p["consolidation_steps"] = run.specimen.consolidation_steps;
   p["consolidation_unbalanced_ratio"] = run.specimen.unbalanced_ratio;

@@ -10,7 +10,7 @@ namespace shearbox {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'B', 'S', 'P', 'E', 'C', 'I', 'M'};
-constexpr std::uint32_t kFormat = 1;
+constexpr std::uint32_t kFormat = 2;  // 2: SpecimenState::order_psi6
 
 class Writer {
  public:

@@ -16,10 +16,17 @@ namespace shearbox {
 struct SpecimenState {
   std::size_t particle_count = 0;
   double porosity = 0.0, void_ratio = 0.0, coordination_number = 0.0;
+  // Bond-orientational order of the contact network, mean |psi6| (packing.hpp): ~1 for a
+  // hexagonal crystal, ~0.4-0.5 for a disordered packing.
+  double order_psi6 = 0.0;
   double height = 0.0;            // between the mean lines of the two sawtooth surfaces (m)
   double normal_stress = 0.0;     // measured at the end of consolidation (Pa)
   double unbalanced_ratio = 0.0;  // at the end of consolidation
   std::int64_t consolidation_steps = 0;
+  // The preparation that made it (docs/SCENE.md): the frictions of growth and consolidation, and
+  // how many preparations a target void ratio took (1 without a target).
+  double growth_friction = 0.0, consolidation_friction = 0.0;
+  std::int64_t preparation_tries = 1;
 };
 
 struct SpecimenCheckpoint {

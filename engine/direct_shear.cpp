@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <memory>
 #include <numbers>
 #include <string>
 #include <string_view>
@@ -123,6 +125,19 @@ class PlatenServo {
   double v_integral_ = 0.0, w_integral_ = 0.0;
 };
 
+// The grains' material during radius growth and during consolidation (docs/SCENE.md).
+Material with_friction(Material m, double friction) {
+  m.friction = friction;
+  m.wall_friction = friction;
+  return m;
+}
+Material growth_material(const DirectShearSetup& s) {
+  return with_friction(s.material, s.growth_friction);
+}
+Material consolidation_material(const DirectShearSetup& s) {
+  return with_friction(s.material, s.consolidation_friction);
+}
+
 // Mean unbalanced force over mean contact force (physics.md §3 step 2).
 double unbalanced_ratio(const World& w) {
   const Particles& p = w.particles();
@@ -154,6 +169,7 @@ SpecimenState measure_specimen(const World& w, const DirectShearSetup& s) {
   st.void_ratio = st.porosity / (1.0 - st.porosity);
   st.coordination_number = coordination(w);
   st.unbalanced_ratio = unbalanced_ratio(w);
+  st.order_psi6 = contact_order_psi6(w);
   return st;
 }
 
@@ -177,39 +193,42 @@ void capped_by_budget(std::int64_t& max_steps, std::string_view& reason, std::in
 // servo. Returns false when cancelled; the world is left at consolidation's end, still damped.
 template <class Report>
 bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,
-                   const RunControl& control, Report& report, SpecimenState& specimen) {
+                   const RunControl& control, std::int64_t steps_before, Report& report,
+                   SpecimenState& specimen) {
   // 1. Generation: disks at reduced size between the tooth tips, grown against the fixed platen
   //    to a quarter of the target stress.
   report("generating", 0.0);
   const Sizes d = sizes(s);
   const double half = 0.5 * s.box_height, h = s.tooth_height;
-  place_disks(w, {{0.0, -half + h},
-                  {s.box_length, half - h},
-                  direct_shear_particle_count(s),
-                  0.5 * d.d_min,
-                  0.5 * d.d_max,
-                  s.seed});
+  const PlacementSpec placement{{0.0, -half + h},
+                                {s.box_length, half - h},
+                                direct_shear_particle_count(s),
+                                0.5 * d.d_min,
+                                0.5 * d.d_max,
+                                s.seed};
+  place_disks_random(w, placement);
   GrowthSpec growth;
-  growth.target_stress = 0.25 * s.normal_stress;
+  growth.target_stress = s.growth_stress_fraction * s.normal_stress;
   growth.steps_per_event = static_cast<std::int64_t>(20.0 * std::max(1.0, s.box_height / 0.01));
   const std::size_t n = direct_shear_particle_count(s);
   const std::string budget = budget_note(control);
   capped_by_budget(growth.max_steps, growth.limit_reason,
-                   budget_steps_left(control, n, w.step_count()), budget);
+                   budget_steps_left(control, n, steps_before + w.step_count()), budget);
   if (grow_to_stress(
           w, growth, [&](const World& world) { return servo.stress(world); },
           [&] { return control.cancelled(); }) < 0)
     return false;
   report("generating", 1.0);
 
-  // 2. Consolidation under the servo, PFC local damping 0.7 for static equilibrium.
+  // 2. Consolidation under the servo with mu_p, PFC local damping 0.7 for static equilibrium.
+  w.set_material(consolidation_material(s));
   w.set_local_damping(0.7);
   std::int64_t held = 0;
   Stage consolidate;
   consolidate.name = "consolidating";
   consolidate.max_steps = s.max_consolidation_steps;
   capped_by_budget(consolidate.max_steps, consolidate.limit_reason,
-                   budget_steps_left(control, n, w.step_count()), budget);
+                   budget_steps_left(control, n, steps_before + w.step_count()), budget);
   consolidate.before_step = [&](World& world) { servo(world); };
   consolidate.done = [&](const World& world) {
     const double err = std::abs(servo.stress(world) / s.normal_stress - 1.0);
@@ -228,7 +247,69 @@ bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,
   specimen = measure_specimen(w, s);
   specimen.normal_stress = servo.stress(w);
   specimen.consolidation_steps = w.step_count() - before_consolidation;
+  specimen.growth_friction = s.growth_friction;
+  specimen.consolidation_friction = s.consolidation_friction;
   return true;
+}
+
+std::unique_ptr<World> new_world(const DirectShearSetup& s) {
+  auto w = std::make_unique<World>(world_config(s), growth_material(s));
+  build_box(*w, s);
+  return w;
+}
+
+// The search of "Preparation to a density" (docs/SCENE.md): preparations at p in
+// [0, kMaxPreparationFriction] until one lands within the tolerance of the target void ratio.
+// e(p) rises with p, so each try narrows a bracket [lo, hi] around the target. While an end of
+// the bracket is not measured, the next try is that end (which also shows a target out of
+// reach); then the next p interpolates linearly between the ends (bisecting where the
+// interpolation would hug an end). Each try runs in a new world, left in `world`: the one that
+// landed is the specimen. Returns false when cancelled; `earlier_steps` counts the work of the
+// tries before it.
+template <class Report>
+bool prepare_to_void_ratio(const DirectShearSetup& s, PlatenServo& servo, const RunControl& control,
+                           Report& report, SpecimenState& specimen, std::unique_ptr<World>& world,
+                           std::int64_t& earlier_steps) {
+  struct End {
+    double p, e;
+    bool measured;
+  };
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  End lo{0.0, kNaN, false}, hi{kMaxPreparationFriction, kNaN, false};
+  double p = std::clamp(s.preparation_friction_guess, 0.0, kMaxPreparationFriction);
+  double closest = kNaN;
+  for (int tries = 1;; ++tries) {
+    DirectShearSetup trial = s;
+    const PreparationFrictions f = preparation_frictions(p);
+    trial.growth_friction = f.growth;
+    trial.consolidation_friction = f.consolidation;
+    if (tries > 1) earlier_steps += world->step_count();
+    world = new_world(trial);
+    servo.restore(0.0, 0.0);
+    if (!make_specimen(*world, trial, servo, control, earlier_steps, report, specimen))
+      return false;
+    const double e = specimen.void_ratio, gap = e - s.target_void_ratio;
+    if (!(std::abs(closest - s.target_void_ratio) <= std::abs(gap))) closest = e;
+    if (std::abs(gap) <= s.target_void_ratio_tolerance) {
+      specimen.preparation_tries = tries;
+      return true;
+    }
+    (gap < 0.0 ? lo : hi) = {p, e, true};
+    const bool out_of_reach =
+        (gap > 0.0 && p == 0.0) || (gap < 0.0 && p == kMaxPreparationFriction);
+    if (out_of_reach || tries == s.max_preparation_tries || hi.p - lo.p < 1e-3) {
+      const double densest = p == 0.0 ? e : kNaN, loosest = p == kMaxPreparationFriction ? e : kNaN;
+      throw PreparationOutOfReach(s.target_void_ratio, densest, loosest, closest);
+    }
+    if (!lo.measured) {
+      p = lo.p;
+    } else if (!hi.measured) {
+      p = hi.p;
+    } else {
+      const double t = (s.target_void_ratio - lo.e) / (hi.e - lo.e);
+      p = lo.p + std::clamp(t, 0.1, 0.9) * (hi.p - lo.p);
+    }
+  }
 }
 
 }  // namespace
@@ -240,6 +321,11 @@ double energy_residual(const ShearRecord& first, const ShearRecord& q) {
   return (q.boundary_work - first.boundary_work) -
          (q.kinetic_energy + q.elastic_energy - first.kinetic_energy - first.elastic_energy +
           dissipated(q) - dissipated(first));
+}
+
+PreparationFrictions preparation_frictions(double p) {
+  if (p <= 1.0) return {0.0, std::max(0.0, p)};
+  return {std::min(p, kMaxPreparationFriction) - 1.0, 1.0};
 }
 
 std::size_t direct_shear_particle_count(const DirectShearSetup& s) {
@@ -274,6 +360,14 @@ std::string specimen_key(const DirectShearSetup& s) {
   add("damping_ratio_shear", m.damping_ratio_shear);
   add("rolling_damping_ratio", m.rolling_damping_ratio);
   add("consolidation_friction", s.consolidation_friction);
+  add("growth_friction", s.growth_friction);
+  add("growth_stress_fraction", s.growth_stress_fraction);
+  if (s.target_void_ratio > 0.0) {  // the frictions are then searched, not given
+    add("target_void_ratio", s.target_void_ratio);
+    add("target_void_ratio_tolerance", s.target_void_ratio_tolerance);
+    add("preparation_friction_guess", s.preparation_friction_guess);
+    key += " max_preparation_tries=" + std::to_string(s.max_preparation_tries);
+  }
   add("normal_stress", s.normal_stress);
   add("time_step_safety", s.time_step_safety);
   // The summation order, hence the last bits, depends on the thread count.
@@ -294,15 +388,15 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
                                                   ShearObserver* observer, SpecimenCache* cache) {
   if (!(s.shear_velocity > 0.0)) throw InvalidSetup("shear_velocity must be > 0");
   const auto t_start = std::chrono::steady_clock::now();
-  Material consolidation = s.material;
-  consolidation.friction = s.consolidation_friction;
-  consolidation.wall_friction = s.consolidation_friction;
-  World w(world_config(s), consolidation);
-  build_box(w, s);
   PlatenServo servo(s);
-
+  // A world per preparation (a target density may take several); the steps of earlier ones
+  // count in the progress and the work budget.
+  std::unique_ptr<World> current = new_world(s);
+  std::int64_t earlier_steps = 0;
   auto report = [&](std::string_view stage, double fraction) {
-    if (control.on_progress) control.on_progress({stage, fraction, w.step_count(), w.time()});
+    if (control.on_progress)
+      control.on_progress(
+          {stage, fraction, earlier_steps + current->step_count(), current->time()});
   };
   DirectShearResult r;
   const std::string key = cache ? specimen_key(s) : std::string();
@@ -314,18 +408,23 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
   if (cached) {
     // The specimen as it was at the end of its consolidation: the run goes on from there.
     report("generating", 0.0);
-    w.restore_state(cached->world);
+    current->restore_state(cached->world);
     servo.restore(cached->servo_v_integral, cached->servo_w_integral);
     r.specimen = cached->specimen;
     r.specimen_from_cache = true;
     report("consolidating", 1.0);
   } else {
     const auto t_specimen = std::chrono::steady_clock::now();
-    if (!make_specimen(w, s, servo, control, report, r.specimen)) return std::nullopt;
+    if (s.target_void_ratio > 0.0) {
+      if (!prepare_to_void_ratio(s, servo, control, report, r.specimen, current, earlier_steps))
+        return std::nullopt;
+    } else if (!make_specimen(*current, s, servo, control, 0, report, r.specimen)) {
+      return std::nullopt;
+    }
     if (cache) {
       SpecimenCheckpoint c;
       c.key = key;
-      c.world = w.save_state();
+      c.world = current->save_state();
       c.servo_v_integral = servo.v_integral();
       c.servo_w_integral = servo.w_integral();
       c.specimen = r.specimen;
@@ -334,6 +433,7 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
       cache->store(c);
     }
   }
+  World& w = *current;
   w.set_local_damping(0.0);
 
   // 3. Shearing: friction switch, reference configuration, marked columns, lower box moves.
@@ -450,7 +550,7 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
         (q.kinetic_energy + q.elastic_energy - r.initial_energy + dissipated(q) - dissipated(r0));
     r.energy_balance_error = std::max(r.energy_balance_error, std::abs(residual) / scale);
   }
-  r.steps = w.step_count();
+  r.steps = earlier_steps + w.step_count();
   r.shear_steps = w.step_count() - before_shear;
   r.time_step = w.dt();
   const double shear_s =

@@ -31,12 +31,28 @@ struct DirectShearSetup {
   double tooth_height = 0.7e-3;         // sawtooth platens (unit: m)
   double tooth_pitch = 1.4e-3;          // (unit: m)
   Material material;                    // grains during shearing
-  double consolidation_friction = 0.0;  // mu_p of Table 1 during generation and consolidation
-  double normal_stress = 100e3;         // sigma_n (unit: Pa)
-  double max_displacement = 0.010;      // (unit: m)
-  double shear_velocity = 0.0;          // lower box speed (unit: m/s), > 0
-  double record_interval = 0.05e-3;     // (unit: m)
-  std::vector<double> snapshots;        // shear displacements to snapshot at (unit: m)
+  double consolidation_friction = 0.0;  // mu_p of Table 1 during consolidation
+  // [choice] Friction on particle and wall contacts while the disks grow (docs/SCENE.md,
+  // "Preparation"): the growth jams the skeleton, and friction during it locks arches that the
+  // platen never breaks (measured: mu_p 0.5 grown with friction gives Z 3.2 and a contracting
+  // specimen). mu_p acts from the end of growth, under the platen, as in PFC's usual recipe.
+  double growth_friction = 0.0;
+  // The radius growth stops when the platen carries this fraction of normal_stress [choice].
+  double growth_stress_fraction = 0.25;
+  // > 0: prepare to this void ratio instead (docs/SCENE.md, "Preparation to a density"): the
+  // preparation friction p (preparation_frictions) is searched until the consolidated
+  // specimen's void ratio is within the tolerance; growth_friction and consolidation_friction
+  // are then not used. A target no p in [0, kMaxPreparationFriction] reaches throws
+  // PreparationOutOfReach.
+  double target_void_ratio = 0.0;
+  double target_void_ratio_tolerance = 0.0;
+  double preparation_friction_guess = 1.0;  // where the search starts, in [0, 2]
+  int max_preparation_tries = 8;
+  double normal_stress = 100e3;      // sigma_n (unit: Pa)
+  double max_displacement = 0.010;   // (unit: m)
+  double shear_velocity = 0.0;       // lower box speed (unit: m/s), > 0
+  double record_interval = 0.05e-3;  // (unit: m)
+  std::vector<double> snapshots;     // shear displacements to snapshot at (unit: m)
   double time_step_safety = 0.5;
   // > 0: the shearing stage's time-step safety; generation and consolidation keep
   // time_step_safety. It is not part of specimen_key(), so one consolidated specimen can be
@@ -64,6 +80,19 @@ struct DirectShearSetup {
   // below 1 % at the defaults; hence 0.25.
   double max_energy_residual = 0.25;
 };
+
+// The one knob of a preparation to a density, p in [0, 2], as two frictions: up to 1 the
+// growth is frictionless and p is the consolidation friction; beyond, consolidation is at 1 and
+// p - 1 acts during the growth too. e grows with p: from the densest preparation (p = 0) to the
+// loosest (p = 2), the limits of relative density (analysis/relative_density.hpp).
+inline constexpr double kMaxPreparationFriction = 2.0;
+// The preparation protocol's version, in every result (docs/SCENE.md): 1 grew the disks on a
+// jittered grid with mu_p on; 2 places them at random and grows them frictionless.
+inline constexpr int kPreparationVersion = 2;
+struct PreparationFrictions {
+  double growth, consolidation;
+};
+PreparationFrictions preparation_frictions(double p);
 
 // One record of the shearing stage (physics.md §4): forces on the bodies, platen motion.
 struct ShearRecord {

@@ -1,5 +1,8 @@
 #include "errors.hpp"
 
+#include <cstdio>
+#include <string>
+
 #include <sstream>
 
 namespace shearbox {
@@ -24,5 +27,20 @@ NumericalInstability::NumericalInstability(std::string quantity, double value, d
       limit_(limit),
       step_(step),
       detail_(std::move(detail)) {}
+
+PreparationOutOfReach::PreparationOutOfReach(double target, double densest, double loosest,
+                                             double closest)
+    : std::runtime_error([&] {
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "no preparation reaches void ratio %.4f at this stress: friction 0 gives "
+                      "%.4f, the loosest preparation tried %.4f; the closest was %.4f",
+                      target, densest, loosest, closest);
+        return std::string(buf);
+      }()),
+      target_(target),
+      densest_(densest),
+      loosest_(loosest),
+      closest_(closest) {}
 
 }  // namespace shearbox

@@ -34,6 +34,21 @@ class StageLimitExceeded : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A preparation to a target void ratio that no preparation friction reaches (docs/SCENE.md,
+// "Preparation to a density"): the run stops before shearing, naming the void ratios it can reach
+// at this stress and what it came closest to.
+class PreparationOutOfReach : public std::runtime_error {
+ public:
+  PreparationOutOfReach(double target, double densest, double loosest, double closest);
+  double target() const { return target_; }
+  double densest() const { return densest_; }  // void ratio at preparation friction 0
+  double loosest() const { return loosest_; }  // at the largest (NaN where not tried)
+  double closest() const { return closest_; }
+
+ private:
+  double target_, densest_, loosest_, closest_;
+};
+
 // A configuration the engine cannot run (bad radius, empty domain, ...): names the field and limit.
 class InvalidSetup : public std::invalid_argument {
  public:

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <string_view>
+#include <vector>
 
 #include "vec2.hpp"
 #include "world.hpp"
@@ -23,6 +24,15 @@ struct PlacementSpec {
 // touches the region's edge; returns that factor (grow by its inverse to reach the drawn sizes).
 double place_disks(World& world, const PlacementSpec& spec);
 
+// Adds `count` disks at uniformly random positions, no two overlapping and none touching the
+// region's edge (random sequential addition). Radii are drawn from the size distribution and
+// scaled by one common factor (at most 1) so that they cover `area_fraction` of the region; returns
+// that factor. Unlike the grid of place_disks, it seeds no lattice: near-equal disks grown from a
+// grid keep its square order (docs/SCENE.md, "Preparation"). [choice] 0.35, well below random
+// sequential addition's jamming limit (0.547 for equal disks), so that every disk finds room
+// within a few tries; throws InvalidSetup if one does not within 10 000.
+double place_disks_random(World& world, const PlacementSpec& spec, double area_fraction = 0.35);
+
 struct GrowthSpec {
   double target_stress = 0.0;          // stop when measure() reaches it (unit: Pa)
   double max_growth_per_event = 2e-3;  // relative radius growth per event, far from the target
@@ -40,5 +50,19 @@ struct GrowthSpec {
 std::int64_t grow_to_stress(World& world, const GrowthSpec& spec,
                             const std::function<double(const World&)>& measure,
                             const std::function<bool()>& cancelled = {});
+
+// Bond-orientational order of a contact network (Steinhardt et al. 1983, in 2D): for each disk
+// with at least `min_contacts` contacts to other disks, psi6 = |(1/n) sum_j exp(6 i theta_ij)|,
+// theta_ij the direction of the contact normal; returns the mean over those disks (0 if none).
+// A hexagonal crystal gives 1, n random directions about sqrt(pi / 4n). [choice] min_contacts 3:
+// one or two contacts say nothing of a lattice (one contact gives 1 whatever the packing).
+struct ContactPair {
+  std::uint32_t i, j;
+  double nx, ny;  // unit normal from i to j
+};
+double mean_psi6(std::size_t particles, const std::vector<ContactPair>& contacts,
+                 int min_contacts = 3);
+// The same for the world's particle-particle contacts at its current state.
+double contact_order_psi6(const World& world);
 
 }  // namespace shearbox

@@ -281,7 +281,7 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
   control.max_particle_steps = config_.limits.run_budget();
   int shown_stage = -1;
   double shown_fraction = 0.0;
-  RunEta eta_model(estimated_shear_steps(spec), kPrepStepsTypical);
+  RunEta eta_model(estimated_shear_steps(spec), expected_preparations(spec) * kPrepStepsTypical);
   control.on_progress = [&](const Progress& reported) {
     // Progress as users see it never goes back: the engine's consolidation fraction follows the
     // servo stress, which oscillates, so within a stage the largest fraction so far is shown.

@@ -23,7 +23,8 @@ shearbox_test(engine_tests
   engine/test_neighbor_search.cpp
   engine/test_stability.cpp
   engine/test_run_control.cpp
-  engine/test_energy.cpp)
+  engine/test_energy.cpp
+  engine/test_packing_order.cpp)
 # Compiled like the engine in sanitizer builds (-O2, not -O0; CMakeLists.txt): these cases run the
 # engine's inline code (vec2, contact_law, pair_block) in their own loops, and the all-pairs
 # reference search of test_neighbor_search is test code. At -O0 under ASan+UBSan, "Verlet lists

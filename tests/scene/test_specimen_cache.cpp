@@ -108,6 +108,12 @@ TEST_CASE("a shearing-stage change reuses the specimen, a specimen change does n
            [](DirectShearSetup& s) { s.seed = 2; },
            [](DirectShearSetup& s) { s.normal_stress = 50e3; },
            [](DirectShearSetup& s) { s.consolidation_friction = 0.3; },
+           [](DirectShearSetup& s) { s.growth_friction = 0.3; },
+           [](DirectShearSetup& s) { s.growth_stress_fraction = 0.2; },
+           [](DirectShearSetup& s) {
+             s.target_void_ratio = 0.15;
+             s.target_void_ratio_tolerance = 0.004;
+           },
            [](DirectShearSetup& s) { s.material.rolling_friction = 0.2; },
            [](DirectShearSetup& s) { s.time_step_safety = 0.4; },
            [](DirectShearSetup& s) { s.threads = 2; },
