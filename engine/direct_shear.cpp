@@ -189,6 +189,25 @@ void capped_by_budget(std::int64_t& max_steps, std::string_view& reason, std::in
   reason = note;
 }
 
+// The consolidation's second criterion (DirectShearSetup::plateau_steps): a window of steps at
+// stress, restarted whenever the stress leaves the tolerance or the unbalanced ratio passes its
+// bound; at its end the platen's travel over it decides.
+struct Plateau {
+  std::int64_t steps = 0;
+  double start_y = 0.0;
+  bool reached(const DirectShearSetup& s, bool at_stress, bool looked, double ratio,
+               double platen_y) {
+    if (!at_stress || (looked && ratio > s.plateau_unbalanced_ratio)) {
+      steps = 0;
+      return false;
+    }
+    if (steps++ == 0) start_y = platen_y;
+    if (steps < s.plateau_steps) return false;
+    steps = 0;
+    return std::abs(platen_y - start_y) < s.plateau_height_change * s.box_height;
+  }
+};
+
 // Stages 1 and 2 (physics.md §3): generation by radius expansion and consolidation under the
 // servo. Returns false when cancelled; the world is left at consolidation's end, still damped.
 template <class Report>
@@ -230,13 +249,17 @@ bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,
   capped_by_budget(consolidate.max_steps, consolidate.limit_reason,
                    budget_steps_left(control, n, steps_before + w.step_count()), budget);
   consolidate.before_step = [&](World& world) { servo(world); };
+  Plateau plateau;
   consolidate.done = [&](const World& world) {
     const double err = std::abs(servo.stress(world) / s.normal_stress - 1.0);
     // The unbalanced-force pass costs a sweep over the particles: look every 50 steps.
-    const bool balanced =
-        world.step_count() % 50 != 0 || unbalanced_ratio(world) <= s.equilibrium_unbalanced_ratio;
-    held = (err <= s.equilibrium_stress_tolerance && balanced) ? held + 1 : 0;
-    return held > s.equilibrium_hold_steps;
+    const bool look = world.step_count() % 50 == 0;
+    const double ratio = look ? unbalanced_ratio(world) : 0.0;
+    const bool at_stress = err <= s.equilibrium_stress_tolerance;
+    held = (at_stress && (!look || ratio <= s.equilibrium_unbalanced_ratio)) ? held + 1 : 0;
+    return held > s.equilibrium_hold_steps ||
+           plateau.reached(s, at_stress, look, ratio,
+                           world.walls().bodies()[kPlaten].position.y);
   };
   consolidate.fraction = [&](const World& world) {
     return 0.9 * std::min(1.0, servo.stress(world) / s.normal_stress) +
@@ -377,6 +400,9 @@ std::string specimen_key(const DirectShearSetup& s) {
   add("equilibrium_stress_tolerance", s.equilibrium_stress_tolerance);
   add("equilibrium_unbalanced_ratio", s.equilibrium_unbalanced_ratio);
   key += " equilibrium_hold_steps=" + std::to_string(s.equilibrium_hold_steps);
+  key += " plateau_steps=" + std::to_string(s.plateau_steps);
+  add("plateau_height_change", s.plateau_height_change);
+  add("plateau_unbalanced_ratio", s.plateau_unbalanced_ratio);
   key += " max_consolidation_steps=" + std::to_string(s.max_consolidation_steps);
   add("servo_gain", s.servo_gain);
   add("servo_integral_steps", s.servo_integral_steps);

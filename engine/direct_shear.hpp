@@ -68,6 +68,16 @@ struct DirectShearSetup {
   double equilibrium_stress_tolerance = 0.01;
   double equilibrium_unbalanced_ratio = 1e-3;
   std::int64_t equilibrium_hold_steps = 500;
+  // [choice] The second way to equilibrium (docs/SCENE.md, "Consolidation"): the stress held
+  // within tolerance for plateau_steps while the platen moved less than plateau_height_change of
+  // the specimen height and the unbalanced ratio stayed below plateau_unbalanced_ratio. An
+  // ordered near-equal specimen under friction 0.3 (preset E) holds its stress and height while a
+  // few sliding contacts keep the unbalanced ratio at 0.002-0.003 for ever. 100 000 steps:
+  // longer than any preset's consolidation that meets the first criterion (at most 63 500
+  // steps at full size, preset A, measured), so the plateau decides only where that one never would.
+  std::int64_t plateau_steps = 100'000;
+  double plateau_height_change = 1e-4;
+  double plateau_unbalanced_ratio = 1e-2;
   std::int64_t max_consolidation_steps = 3'000'000;
   double servo_gain = 0.5;             // alpha of physics.md §3.2
   double servo_integral_steps = 50.0;  // integral time constant of the platen servo (steps)
