@@ -26,13 +26,42 @@ COLUMNS = [
 ]
 
 
+# The paper's Table 1 relative densities (%), physics.md §1: the order the presets' Dr should keep.
+TABLE1_DR = {"A": 112, "B": 118, "C": 82, "D": 89, "E": 80, "F": 96, "G": 65, "H": 87, "I": 53,
+             "J": 46, "K": 46}
+
+
+def ranks(values):
+    """Ranks 1..n, ties sharing their mean rank (as Spearman's rho needs)."""
+    order = sorted(range(len(values)), key=lambda k: values[k])
+    r = [0.0] * len(values)
+    k = 0
+    while k < len(order):
+        j = k
+        while j + 1 < len(order) and values[order[j + 1]] == values[order[k]]:
+            j += 1
+        for m in range(k, j + 1):
+            r[order[m]] = (k + j) / 2 + 1
+        k = j + 1
+    return r
+
+
+def spearman(x, y):
+    rx, ry = ranks(x), ranks(y)
+    mx, my = sum(rx) / len(rx), sum(ry) / len(ry)
+    cov = sum((a - mx) * (b - my) for a, b in zip(rx, ry))
+    vx = sum((a - mx) ** 2 for a in rx)
+    vy = sum((b - my) ** 2 for b in ry)
+    return cov / (vx * vy) ** 0.5
+
+
 def value(params, name):
     v = params.get(name)
     return v.get("value") if isinstance(v, dict) else v
 
 
 def main(out):
-    rows = []
+    rows, raw_dr = [], {}
     for result in sorted(pathlib.Path(out).glob("*-s*/result.json")):
         doc = json.loads(result.read_text())
         spec, params = doc.get("spec", {}), doc.get("parameters", {})
@@ -47,6 +76,8 @@ def main(out):
             v = value(params, name)
             row[col] = "–" if v is None else (fmt.format(v) if not isinstance(v, bool) else str(v))
         rows.append(row)
+        if seed == "1" and value(params, "relative_density") is not None:
+            raw_dr[preset] = value(params, "relative_density")
     if not rows:
         sys.exit(f"no results under {out}")
     header = list(rows[0].keys())
@@ -59,6 +90,15 @@ def main(out):
         w.writeheader()
         w.writerows(rows)
     print(table, end="")
+    # Rank correlation of the seed-1 presets' Dr with Table 1's (all eleven needed).
+    dr = raw_dr
+    if set(dr) >= set(TABLE1_DR):
+        names = sorted(TABLE1_DR)
+        rho = spearman([dr[n] for n in names], [TABLE1_DR[n] for n in names])
+        line = f"Spearman rank correlation of Dr (seed 1) with Table 1: {rho:.3f}\n"
+        print(line, end="")
+        with open(pathlib.Path(out, "presets.md"), "a") as f:
+            f.write("\n" + line)
 
 
 if __name__ == "__main__":

@@ -77,6 +77,17 @@ json job_spec_schema() {
       {"maximum", 1e7},
       {"description", "when given, replaces inertial_number (unit: mm/min)"},
       {"x-unit", "mm/min"}};
+  groups["specimen"]["properties"]["relative_density"] = {
+      {"type", "number"},
+      {"nullable", true},
+      {"minimum", 0},
+      {"maximum", kRelativeDensityMax},
+      {"description",
+       "when given, the preparation reaches this relative density (within +-3 points) by "
+       "searching its frictions, and consolidation_friction and growth_friction must not be "
+       "given; one out of reach fails with /problems/preparation-out-of-reach (unit: %, "
+       "docs/SCENE.md)"},
+      {"x-unit", "%"}};
   groups["numerics"]["properties"]["shear_time_step_safety"] = {
       {"type", "number"},
       {"nullable", true},
