@@ -22,7 +22,9 @@ FROM debian:12
 COPY scripts/packages scripts/debian-packages.txt /tmp/packages/
 RUN apt-get update -qq \
  && /tmp/packages/packages runtime | xargs apt-get install -y -qq --no-install-recommends \
- && rm -rf /var/lib/apt/lists/* /tmp/packages
+ && apt-get clean && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /tmp/packages
+# apt-get clean and the *.bin caches: Docker Hub's debian:12 drops them by an apt hook, a plain
+# Debian 12 root (debootstrap) keeps them, 70 MB in this layer.
 # The server runs unprivileged and owns only its data folder. A named volume takes this owner on
 # first use; a host folder mounted there must be writable by uid 10001.
 RUN useradd --system --uid 10001 --user-group --no-create-home --home-dir /var/lib/shearbox \
