@@ -258,8 +258,7 @@ bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,
     const bool at_stress = err <= s.equilibrium_stress_tolerance;
     held = (at_stress && (!look || ratio <= s.equilibrium_unbalanced_ratio)) ? held + 1 : 0;
     return held > s.equilibrium_hold_steps ||
-           plateau.reached(s, at_stress, look, ratio,
-                           world.walls().bodies()[kPlaten].position.y);
+           plateau.reached(s, at_stress, look, ratio, world.walls().bodies()[kPlaten].position.y);
   };
   consolidate.fraction = [&](const World& world) {
     return 0.9 * std::min(1.0, servo.stress(world) / s.normal_stress) +

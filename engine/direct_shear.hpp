@@ -74,7 +74,8 @@ struct DirectShearSetup {
   // ordered near-equal specimen under friction 0.3 (preset E) holds its stress and height while a
   // few sliding contacts keep the unbalanced ratio at 0.002-0.003 for ever. 100 000 steps:
   // longer than any preset's consolidation that meets the first criterion (at most 63 500
-  // steps at full size, preset A, measured), so the plateau decides only where that one never would.
+  // steps at full size, preset A, measured), so the plateau decides only where that one never
+  // would.
   std::int64_t plateau_steps = 100'000;
   double plateau_height_change = 1e-4;
   double plateau_unbalanced_ratio = 1e-2;
