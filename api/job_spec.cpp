@@ -392,6 +392,16 @@ JobSpec parse_stored_job_spec(json stored, const JobLimits& limits) {
   if (stored.is_object() && stored.contains("numerics") && stored["numerics"].is_object() &&
       !stored["numerics"].contains("shear_time_step_safety"))
     stored["numerics"]["shear_time_step_safety"] = nullptr;
+  // A normalised spec carries every numeric field (to_json), the frictions a relative_density
+  // replaces too; a request may not give both, so they are dropped here to parse it again as it
+  // was accepted (their values then come from the defaults and the preset, as they did).
+  if (stored.is_object() && stored.contains("specimen") && stored["specimen"].is_object()) {
+    json& sp = stored["specimen"];
+    if (sp.contains("relative_density") && !sp["relative_density"].is_null()) {
+      sp.erase("consolidation_friction");
+      sp.erase("growth_friction");
+    }
+  }
   return parse_job_spec(stored, limits);
 }
 

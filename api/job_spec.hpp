@@ -23,7 +23,8 @@ struct SpecimenSpec {
   double consolidation_friction = 0.0;
   double growth_friction = 0.0;
   // Percent; when given the preparation reaches it (docs/SCENE.md "Preparation to a density")
-  // and the two frictions above are not used.
+  // and the two frictions above are not used (a request may not give them with it; the result
+  // reports the ones the search chose).
   std::optional<double> relative_density;
   double thickness_mm = 1000.0;
   double tooth_height_mm = 0.7;

@@ -319,8 +319,13 @@ bool prepare_to_void_ratio(const DirectShearSetup& s, PlatenServo& servo, const 
     (gap < 0.0 ? lo : hi) = {p, e, true};
     const bool out_of_reach =
         (gap > 0.0 && p == 0.0) || (gap < 0.0 && p == kMaxPreparationFriction);
-    if (out_of_reach || tries == s.max_preparation_tries || hi.p - lo.p < 1e-3) {
-      const double densest = p == 0.0 ? e : kNaN, loosest = p == kMaxPreparationFriction ? e : kNaN;
+    if (out_of_reach || tries >= s.max_preparation_tries || hi.p - lo.p < 1e-3) {
+      // The ends as measured by any try (a search that ran out of tries may have measured them).
+      const double densest =
+          lo.measured && lo.p == 0.0 ? lo.e : (hi.measured && hi.p == 0.0 ? hi.e : kNaN);
+      const double loosest = hi.measured && hi.p == kMaxPreparationFriction
+                                 ? hi.e
+                                 : (lo.measured && lo.p == kMaxPreparationFriction ? lo.e : kNaN);
       throw PreparationOutOfReach(s.target_void_ratio, densest, loosest, closest);
     }
     if (!lo.measured) {
@@ -550,7 +555,8 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
       static_cast<std::int64_t>(3.0 * s.max_displacement / (s.shear_velocity * w.dt())) + 100000;
   const std::string budget = budget_note(control);
   capped_by_budget(shear.max_steps, shear.limit_reason,
-                   budget_steps_left(control, w.particles().size(), w.step_count()), budget);
+                   budget_steps_left(control, w.particles().size(), earlier_steps + w.step_count()),
+                   budget);
   if (run_stage(w, shear, control) == RunOutcome::cancelled) return std::nullopt;
   if (r.records.empty() || r.records.back().displacement < displacement(w) - 1e-12) record(w);
 

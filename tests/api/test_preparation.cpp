@@ -48,7 +48,9 @@ TEST_CASE("the measured limits: ascending ratios, e_max above e_min, interpolate
   CHECK(density_limits(5.0).e_max == t.back().e_max);  // above: its last
 }
 
-TEST_CASE("the spec: relative_density alone, in range; not with the frictions it sets") {
+TEST_CASE(
+    "the spec: relative_density in range, not with the frictions it sets; stored, it parses to "
+    "itself") {
   CHECK(parse_job_spec(small_d({{"relative_density", 70}})).specimen.relative_density == 70.0);
   CHECK_FALSE(parse_job_spec(small_d({})).specimen.relative_density);
   for (const json& bad :
@@ -66,6 +68,12 @@ TEST_CASE("the spec: relative_density alone, in range; not with the frictions it
   } catch (const SpecError& e) {
     CHECK(e.errors().at(0).pointer == "/specimen/consolidation_friction");
   }
+  // A normalised spec parses again to itself (the server stores to_json and parses it when the
+  // job runs; the idempotency rule compares them), frictions and all.
+  const JobSpec once = parse_job_spec(small_d({{"relative_density", 70}}));
+  const JobSpec twice = parse_stored_job_spec(to_json(once));
+  CHECK(to_json(twice) == to_json(once));
+  CHECK(twice.specimen.relative_density == 70.0);
   // The target, the tolerance and the search's start reach the engine.
   const DirectShearSetup d = to_setup(parse_job_spec(small_d({{"relative_density", 70}})));
   const DensityLimits l = density_limits(3.0);
