@@ -5,11 +5,13 @@
 namespace shearbox {
 
 const std::vector<DensityLimits>& measured_density_limits() {
-  // bench/density_limits.sh BUILD OUT 1.1,3.0 1,2 (full size 88 x 56 mm, 100 kPa, shipped
-  // material, the means of seeds 1 and 2; docs/SCENE.md "Relative density" has each run).
+  // bench/density_limits.sh BUILD OUT 1.1,2.0,3.0,5.0 1,2 (full size 88 x 56 mm, 100 kPa,
+  // shipped material, the means of seeds 1 and 2; docs/SCENE.md "Relative density" has each run).
   static const std::vector<DensityLimits> table = {
       {1.1, 0.0990, 0.2751},
+      {2.0, 0.1196, 0.2569},
       {3.0, 0.1170, 0.2709},
+      {5.0, 0.1150, 0.2637},
   };
   return table;
 }

@@ -5,13 +5,13 @@
 # the reference stress, full size, shipped material, per size ratio and seed. Only the
 # preparation matters: each run shears 0.1 mm with the analyses off.
 # Usage: bench/density_limits.sh BUILD OUT [RATIOS] [SEEDS] [JOBS]
-#   defaults: RATIOS 1.1,3.0  SEEDS 1,2,3  JOBS 2 (runs side by side, one thread each)
+#   defaults: RATIOS 1.1,2.0,3.0,5.0  SEEDS 1,2  JOBS 2 (runs side by side, one thread each)
 # Prints one row per ratio: e_min, e_max (means over the seeds) and each seed's values.
 set -euo pipefail
 build=${1:?usage: density_limits.sh BUILD OUT [RATIOS] [SEEDS] [JOBS]}
 out=${2:?usage: density_limits.sh BUILD OUT [RATIOS] [SEEDS] [JOBS]}
-ratios=${3:-1.1,3.0}
-seeds=${4:-1,2,3}
+ratios=${3:-1.1,2.0,3.0,5.0}
+seeds=${4:-1,2}
 jobs=${5:-2}
 reference_kPa=100  # kDensityReferenceStress_kPa
 mkdir -p "$out"
