@@ -676,6 +676,19 @@ TEST_CASE("the finish policy lets a running job finish on shutdown") {
   CHECK(store.result(id, "curves_csv").has_value());
 }
 
+namespace {
+// Replaces a stored result section of a job in the database, behind the server's back.
+void overwrite_section(const TempDir& dir, const std::string& id, const char* section,
+                       const std::string& content) {
+  server::Connection db(dir.file("jobs.db"), false, 5000);
+  db.prepare("UPDATE results SET content = ?3 WHERE job_id = ?1 AND section = ?2")
+      .bind(1, id)
+      .bind(2, section)
+      .bind(3, content)
+      .run();
+}
+}  // namespace
+
 TEST_CASE("an exception in a handler is a 500 problem document that leaks nothing") {
   TempDir dir;
   ScriptedEngine engine;
@@ -684,14 +697,8 @@ TEST_CASE("an exception in a handler is a 500 problem document that leaks nothin
   auto c = srv.client();
   const std::string id = submit(c);
   REQUIRE(eventually([&] { return has_status(c, id, "succeeded"); }));
-  {
-    // Damage a stored section behind the server's back: parsing it throws in the handler.
-    server::Connection db(dir.file("jobs.db"), false, 5000);
-    db.prepare("UPDATE results SET content = '{\"broken' WHERE job_id = ?1 AND section = ?2")
-        .bind(1, id)
-        .bind(2, "parameters")
-        .run();
-  }
+  // Damage a stored section behind the server's back: parsing it throws in the handler.
+  overwrite_section(dir, id, "parameters", "{\"broken");
   const auto r = c.Get("/v1/jobs/" + id + "/parameters");
   REQUIRE(r);
   CHECK(r->status == 500);
@@ -709,15 +716,9 @@ TEST_CASE("a job stored before the end-of-test fallback keeps its null critical 
   auto c = srv.client();
   const std::string id = submit(c);
   REQUIRE(eventually([&] { return has_status(c, id, "succeeded"); }));
-  {
-    // The parameters an older version stored: no critical_source, a null critical value.
-    server::Connection db(dir.file("jobs.db"), false, 5000);
-    db.prepare("UPDATE results SET content = ?3 WHERE job_id = ?1 AND section = ?2")
-        .bind(1, id)
-        .bind(2, "parameters")
-        .bind(3, R"({"critical_phi_ds_deg":null,"critical_state_reached":false})")
-        .run();
-  }
+  // The parameters an older version stored: no critical_source, a null critical value.
+  overwrite_section(dir, id, "parameters",
+                    R"({"critical_phi_ds_deg":null,"critical_state_reached":false})");
   const json params = body_of(c.Get("/v1/jobs/" + id + "/parameters"))["parameters"];
   CHECK(params["critical_phi_ds_deg"]["value"].is_null());
   CHECK(params["critical_state_reached"]["value"] == false);
