@@ -387,8 +387,8 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
 
 JobSpec parse_stored_job_spec(json stored, const JobLimits& limits) {
   // A spec normalised before numerics.shear_time_step_safety existed (2026-12-15) has no such
-  // key, and its shearing stage ran at time_step_safety: say so, or it would shear at today's
-  // default.
+  // key, and its shearing stage ran at time_step_safety: say so, or it would shear at the
+  // current default.
   if (stored.is_object() && stored.contains("numerics") && stored["numerics"].is_object() &&
       !stored["numerics"].contains("shear_time_step_safety"))
     stored["numerics"]["shear_time_step_safety"] = nullptr;

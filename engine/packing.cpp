@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -80,7 +81,7 @@ double place_disks_random(World& world, const PlacementSpec& spec, double area_f
   double area = 0.0;
   for (double& r : radii) {
     r = rng.uniform(spec.r_min, spec.r_max);
-    area += r * r * 3.141592653589793;
+    area += std::numbers::pi * r * r;
   }
   const double w = spec.hi.x - spec.lo.x, h = spec.hi.y - spec.lo.y;
   const double scale = std::min(1.0, std::sqrt(area_fraction * w * h / area));
