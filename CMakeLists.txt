@@ -85,10 +85,11 @@ endfunction()
 add_subdirectory(engine)
 add_subdirectory(analysis)
 add_subdirectory(api)
+add_subdirectory(plots)
 add_subdirectory(server)
 
 add_executable(shearbox cli/main.cpp cli/run_command.cpp cli/serve_command.cpp)
-target_link_libraries(shearbox PRIVATE shearbox_api shearbox_server shearbox_flags)
+target_link_libraries(shearbox PRIVATE shearbox_api shearbox_plots shearbox_server shearbox_flags)
 target_compile_definitions(shearbox PRIVATE SHEARBOX_VERSION="${PROJECT_VERSION}")
 shearbox_unity(shearbox)
 

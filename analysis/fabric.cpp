@@ -66,9 +66,13 @@ Anisotropy fit_anisotropy(const std::vector<ContactSample>& contacts, const Wind
   an.a = std::hypot(e(1), e(2)) / e(0);
   an.theta_a = wrap_axis_angle(0.5 * std::atan2(e(2), e(1)));
 
+  an.bin_density = density;
   std::vector<double> th_f, fn_mean, fs_mean;
   for (std::size_t k = 0; k < nb; ++k) {
-    if (count[k] == 0.0) continue;
+    const bool empty = count[k] == 0.0;
+    an.bin_normal_force.push_back(empty ? std::nan("") : fn_sum[k] / count[k]);
+    an.bin_shear_force.push_back(empty ? std::nan("") : fs_sum[k] / count[k]);
+    if (empty) continue;
     th_f.push_back(theta[k]);
     fn_mean.push_back(fn_sum[k] / count[k]);
     fs_mean.push_back(fs_sum[k] / count[k]);

@@ -19,6 +19,10 @@ struct Anisotropy {
   double l0 = 0.0;                                     // mean branch length (unit: m)
   double contact_density = 0.0;                        // m_v = Nc / V (unit: 1/m^3)
   std::size_t contacts = 0;
+  // The binned data the series were fitted to, per bin of width pi/bins centred at
+  // (k + 1/2) pi/bins (the rose diagrams): 2pi E_k, and the mean forces (NaN in a bin without
+  // contacts, which the force fits leave out). Empty when there were fewer than 3 contacts.
+  std::vector<double> bin_density, bin_normal_force, bin_shear_force;  // (units: -, N, N)
   // Paper eqs. 4-6, p = m_v l0 f0 / 2, first order in the coefficients:
   // sigma_xx,yy = p [1 +- (a cos 2theta_a + a_n cos 2theta_n + a_s cos 2theta_s) / 2],
   // sigma_xy = p (a sin 2theta_a + a_n sin 2theta_n + a_s sin 2theta_s) / 2.

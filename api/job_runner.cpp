@@ -106,6 +106,7 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
   out.bands = result.bands_doc;
   out.fields = result.fields;
   out.columns = result.columns;
+  out.fabric = result.fabric;
   if (control.on_progress) control.on_progress({"analysing", 1.0, run->steps, 0.0});
   return out;
 }
@@ -114,7 +115,7 @@ json result_document(const JobSpec& spec, const JobOutput& o) {
   return {
       {"spec", to_json(spec)}, {"parameters", o.parameters}, {"parameter_units", o.parameter_units},
       {"curves", o.curves},    {"bands", o.bands},           {"fields", o.fields},
-      {"columns", o.columns}};
+      {"columns", o.columns},  {"fabric", o.fabric}};
 }
 
 }  // namespace shearbox

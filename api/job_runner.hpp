@@ -24,6 +24,7 @@ struct JobOutput {
   nlohmann::json bands;            // shear band results (issue 4), null when not computed
   nlohmann::json fields;           // array of strain-field snapshots, null when not computed
   nlohmann::json columns;          // array of marked-column profiles per snapshot
+  nlohmann::json fabric;           // contact fabric at peak (binned data and fits), or null
 };
 
 // A run that ended without a result: an RFC 9457 problem document saying why (numerical
@@ -48,7 +49,8 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
 // Records on each side of a record over which its window strain increment is taken.
 std::size_t increment_half_records(double record_interval_mm);
 
-// {"spec", "parameters", "parameter_units", "curves", "bands", "fields", "columns"}: result.json.
+// {"spec", "parameters", "parameter_units", "curves", "bands", "fields", "columns",
+// "fabric"}: result.json.
 nlohmann::json result_document(const JobSpec& spec, const JobOutput& output);
 
 }  // namespace shearbox

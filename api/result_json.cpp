@@ -261,6 +261,39 @@ void window_parameters(const std::vector<WindowRecord>& w, const BoundaryParamet
   }
 }
 
+// The contact fabric at the window's peak record (the record window_parameters calls peak): the
+// binned data and the fitted coefficients (physics.md §5.4), which the rose diagrams draw.
+json fabric_json(const std::vector<WindowRecord>& w) {
+  std::size_t peak = 0;
+  for (std::size_t k = 0; k < w.size(); ++k)
+    if (w[k].stress.ratio_ps > w[peak].stress.ratio_ps) peak = k;
+  if (w.empty() || !w[peak].fabric || w[peak].fabric->contacts < 3) return nullptr;
+  const Anisotropy& f = *w[peak].fabric;
+  const std::size_t bins = f.bin_density.size();
+  json theta = json::array(), density = json::array(), fn = json::array(), fs = json::array();
+  for (std::size_t k = 0; k < bins; ++k) {
+    theta.push_back((static_cast<double>(k) + 0.5) * 180.0 / static_cast<double>(bins));
+    density.push_back(number_or_null(f.bin_density[k]));
+    fn.push_back(number_or_null(f.bin_normal_force[k]));
+    fs.push_back(number_or_null(f.bin_shear_force[k]));
+  }
+  return {{"displacement_mm", w[peak].displacement * 1e3},
+          {"contacts", f.contacts},
+          {"theta_deg", theta},
+          {"contact_density", density},
+          {"normal_force_N", fn},
+          {"shear_force_N", fs},
+          {"fit",
+           {{"a", f.a},
+            {"theta_a_deg", deg(f.theta_a)},
+            {"a_n", f.a_n},
+            {"theta_n_deg", deg(f.theta_n)},
+            {"a_s", f.a_s},
+            {"theta_s_deg", deg(f.theta_s)},
+            {"a_w", f.a_w},
+            {"f0_N", f.f0}}}};
+}
+
 json grid_json(const GridSpec& g) {
   return {{"x0_mm", g.x0 * 1e3},
           {"y0_mm", g.y0 * 1e3},
@@ -393,6 +426,7 @@ JobResult analyse(const JobSpec& spec, const DirectShearResult& run, const Windo
     r.window = window->records();
     add_window_columns(r.window, an.window, an.anisotropy, r.table);
     if (an.window) window_parameters(r.window, b, an.anisotropy, p);
+    if (an.anisotropy) r.fabric = fabric_json(r.window);
   }
   CurveColumn z{"coordination_number", "", {}};
   for (const BoundaryPoint& q : r.curves) z.values.push_back(q.coordination_number);

@@ -32,6 +32,7 @@ struct JobResult {
   nlohmann::json bands_doc;   // the /bands document; null when not computed
   nlohmann::json fields;      // null when not computed
   nlohmann::json columns;     // null when not computed
+  nlohmann::json fabric;      // contact fabric at the window's peak (rose diagrams); null if off
 };
 
 // `window` holds the window measurements of the run when the spec asked for them (else null).

@@ -15,6 +15,7 @@
 #include "api/job_runner.hpp"
 #include "api/job_spec.hpp"
 #include "api/specimen_store.hpp"
+#include "plots/job_plots.hpp"
 
 namespace shearbox {
 
@@ -24,10 +25,11 @@ using json = nlohmann::json;
 
 constexpr const char* kRunUsage =
     "usage: shearbox run [--preset A..K] [--spec FILE.json] [--set path=value ...] [--out DIR]\n"
-    "                    [--specimen-cache DIR]\n"
+    "                    [--specimen-cache DIR] [--plots none|boundary|all]\n"
     "\n"
-    "Runs one direct shear test and writes DIR/result.json (normalised spec, parameters, curves)\n"
-    "and DIR/curves.csv. --set takes a field path of the job spec, e.g.\n"
+    "Runs one direct shear test and writes DIR/result.json (normalised spec, parameters, curves),\n"
+    "DIR/curves.csv and the plots as SVG in DIR/plots/ (--plots: all, the default; boundary, the\n"
+    "curve plots only; none). --set takes a field path of the job spec, e.g.\n"
     "  --set test.normal_stress_kPa=300 --set specimen.box_length_mm=22\n"
     "--specimen-cache DIR keeps consolidated specimens there and reuses them: a series that\n"
     "changes only the shearing stage consolidates once (results identical either way).\n"
@@ -59,6 +61,28 @@ int usage_problem(const std::string& detail) {
                      {"title", "Invalid command line"},
                      {"status", 400},
                      {"detail", detail + "\n" + kRunUsage}});
+}
+
+int io_problem(const std::string& path) {
+  return problem(1, {{"type", "/problems/io"},
+                     {"title", "Cannot write results"},
+                     {"status", 500},
+                     {"detail", "writing " + path}});
+}
+
+// DIR/plots/NAME.svg for each plot of the set (the server's GET /v1/jobs/{id}/plots/NAME.svg).
+bool write_plots(const json& result, plots::PlotSet set, const std::string& dir) {
+  const plots::JobDocuments docs = plots::documents_of_result(result);
+  const std::vector<plots::PlotInfo> list = plots::list_plots(docs, set);
+  if (list.empty()) return true;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  for (const plots::PlotInfo& p : list) {
+    std::ofstream out(dir + "/" + p.name + ".svg");
+    out << plots::draw_plot(docs, p.name).value_or("");
+    if (!out) return false;
+  }
+  return true;
 }
 
 class ProgressBar {
@@ -98,6 +122,7 @@ int run_command(int argc, char** argv) {
   std::string out_dir = "shearbox-result";
   std::vector<std::pair<std::string, std::string>> sets;
   std::string preset, spec_file, cache_dir;
+  plots::PlotSet plot_set = plots::PlotSet::all;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto value = [&]() -> std::string {
@@ -116,6 +141,11 @@ int run_command(int argc, char** argv) {
         out_dir = value();
       } else if (a == "--specimen-cache") {
         cache_dir = value();
+      } else if (a == "--plots") {
+        const std::string name = value();
+        const std::optional<plots::PlotSet> set = plots::plot_set_named(name);
+        if (!set) return usage_problem("--plots takes none, boundary or all, got '" + name + "'");
+        plot_set = *set;
       } else if (a == "--set") {
         const std::string s = value();
         const auto eq = s.find('=');
@@ -199,14 +229,12 @@ int run_command(int argc, char** argv) {
   }
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
-  std::ofstream(out_dir + "/result.json") << result_document(spec, *output).dump(2) << "\n";
+  const json result = result_document(spec, *output);
+  std::ofstream(out_dir + "/result.json") << result.dump(2) << "\n";
   std::ofstream csv(out_dir + "/curves.csv");
   csv << output->curves_csv;
-  if (!csv)
-    return problem(1, {{"type", "/problems/io"},
-                       {"title", "Cannot write results"},
-                       {"status", 500},
-                       {"detail", "writing " + out_dir + "/curves.csv"}});
+  if (!csv) return io_problem(out_dir + "/curves.csv");
+  if (!write_plots(result, plot_set, out_dir + "/plots")) return io_problem(out_dir + "/plots/");
   const json& p = output->parameters;
   std::printf(
       "peak phi_ds %.1f deg at %.2f mm, critical phi_ds %s, peak psi %.1f deg; "

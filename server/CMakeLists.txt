@@ -10,12 +10,25 @@ add_custom_command(
   COMMENT "Embedding migrations/*.sql"
   VERBATIM)
 
+# The pages (server/pages/*.html, *.js, *.css), embedded the same way.
+set(_pages_dir ${CMAKE_CURRENT_SOURCE_DIR}/pages)
+file(GLOB _page_files CONFIGURE_DEPENDS ${_pages_dir}/*.html ${_pages_dir}/*.js ${_pages_dir}/*.css)
+set(_embedded_pages ${CMAKE_CURRENT_BINARY_DIR}/embedded_pages.cpp)
+add_custom_command(
+  OUTPUT ${_embedded_pages}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${_pages_dir} -DOUT=${_embedded_pages}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_pages.cmake
+  DEPENDS ${_page_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_pages.cmake
+  COMMENT "Embedding server/pages/"
+  VERBATIM)
+
 add_library(shearbox_server STATIC
   sqlite.cpp migrations.cpp store.cpp text.cpp metrics.cpp job_manager.cpp run_eta.cpp documents.cpp
-  service.cpp routes.cpp openapi.cpp ${_embedded})
+  service.cpp routes.cpp openapi.cpp plot_routes.cpp page_routes.cpp ${_embedded}
+  ${_embedded_pages})
 target_include_directories(shearbox_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shearbox_server
-  PUBLIC shearbox_api PkgConfig::HTTPLIB SQLite::SQLite3 spdlog::spdlog Threads::Threads
+  PUBLIC shearbox_api shearbox_plots PkgConfig::HTTPLIB SQLite::SQLite3 spdlog::spdlog Threads::Threads
   PRIVATE shearbox_flags)
 target_compile_definitions(shearbox_server PRIVATE SHEARBOX_VERSION="${PROJECT_VERSION}")
 shearbox_unity(shearbox_server)  # CMakeLists.txt says why

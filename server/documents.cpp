@@ -89,6 +89,7 @@ json status_document(const JobRow& row, const std::optional<LiveJob>& live, bool
     links["bands"] = self + "/bands";
     links["fields"] = self + "/fields";
     links["columns"] = self + "/columns";
+    links["plots"] = self + "/plots";
   }
   doc["links"] = links;
   return doc;

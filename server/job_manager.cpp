@@ -371,6 +371,7 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
   if (!out->bands.is_null()) sections.emplace_back("bands", out->bands.dump());
   if (!out->fields.is_null()) sections.emplace_back("fields", out->fields.dump());
   if (!out->columns.is_null()) sections.emplace_back("columns", out->columns.dump());
+  if (!out->fabric.is_null()) sections.emplace_back("fabric", out->fabric.dump());
   store_.finish_succeeded(id, summary_of(out->parameters).dump(), sections, now_rfc3339());
   const double wall = number_or(out->parameters, "wall_time_s",
                                 std::chrono::duration<double>(Clock::now() - t0).count());

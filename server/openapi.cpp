@@ -172,7 +172,7 @@ json Service::openapi() const {
             {"application/problem+json", {{"schema", {{"$ref", "#/components/schemas/Problem"}}}}}};
       else if (code != 204 && code != 304)
         resp["content"] = {
-            {r.path == "/metrics" ? "text/plain" : "application/json", json::object()}};
+            {r.path == "/metrics" ? "text/plain" : r.content_type, json::object()}};
       if (r.operation_id == "getCurves" && code == 200)
         resp["content"]["text/csv"] = json::object();
       if (code == 429) resp["headers"] = {{"Retry-After", {{"schema", {{"type", "integer"}}}}}};
@@ -181,6 +181,7 @@ json Service::openapi() const {
     op["responses"] = responses;
     std::string method = r.method;
     for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (r.open) op["security"] = json::array();  // no token: the page shells hold no data
     paths[r.path][method] = op;
   }
   json doc = {

@@ -92,31 +92,33 @@ bool wants_csv(const Request& req) {
 
 }  // namespace
 
+std::optional<JobRow> Service::succeeded_job(Response& res, const std::string& id) const {
+  if (!is_job_id(id)) {
+    job_not_found(res, id);
+    return std::nullopt;
+  }
+  std::optional<JobRow> row = store_->get(id);
+  if (!row) {
+    job_not_found(res, id);
+    return std::nullopt;
+  }
+  if (row->status != "succeeded") {
+    json doc =
+        problem(409, "/problems/no-results", "The job has no results",
+                "job " + id + " is " + row->status + "; results exist once it has succeeded");
+    doc["job_status"] = row->status;
+    send_problem(res, doc);
+    return std::nullopt;
+  }
+  return row;
+}
+
 void Service::build_routes() {
   Store& store = *store_;
   JobManager& jobs = *jobs_;
   const ServiceConfig& cfg = config_;
-
-  // Loads a job and checks that it has succeeded; answers the error itself otherwise.
-  auto succeeded_job = [&store](Response& res, const std::string& id) -> std::optional<JobRow> {
-    if (!is_job_id(id)) {
-      job_not_found(res, id);
-      return std::nullopt;
-    }
-    std::optional<JobRow> row = store.get(id);
-    if (!row) {
-      job_not_found(res, id);
-      return std::nullopt;
-    }
-    if (row->status != "succeeded") {
-      json doc =
-          problem(409, "/problems/no-results", "The job has no results",
-                  "job " + id + " is " + row->status + "; results exist once it has succeeded");
-      doc["job_status"] = row->status;
-      send_problem(res, doc);
-      return std::nullopt;
-    }
-    return row;
+  auto succeeded_job = [this](Response& res, const std::string& id) {
+    return this->succeeded_job(res, id);
   };
   // A stored result section, or a 404 "not computed" when the analysis did not produce it.
   auto section = [&store, succeeded_job](Response& res, const std::string& id,
@@ -661,6 +663,9 @@ void Service::build_routes() {
        {200},
        false,
        [this](const Request&, Response& res, const Params&) { send_json(res, 200, openapi()); }});
+
+  build_plot_routes();
+  build_page_routes();
 }
 
 }  // namespace shearbox::server

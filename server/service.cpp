@@ -39,10 +39,15 @@ bool matches_template(std::string_view t, std::string_view path) {
   std::size_t i = 0, j = 0;
   while (i < t.size() && j < path.size()) {
     if (t[i] == '{') {
+      // A parameter takes the rest of the path segment less the template's literal suffix
+      // ("{name}.svg").
       const std::size_t close = t.find('}', i);
+      const std::size_t t_end = std::min(t.find('/', close), t.size());
+      const std::string_view suffix = t.substr(close + 1, t_end - close - 1);
       const std::size_t end = std::min(path.find('/', j), path.size());
-      if (end == j) return false;
-      i = close + 1;
+      if (end - j <= suffix.size() || path.substr(end - suffix.size(), suffix.size()) != suffix)
+        return false;
+      i = t_end;
       j = end;
     } else if (t[i++] != path[j++]) {
       return false;
@@ -116,7 +121,7 @@ void Service::install() {
 
   svr.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     using HR = httplib::Server::HandlerResponse;
-    if (!config_.token.empty()) {
+    if (!config_.token.empty() && !is_open_path(req.path)) {
       const std::string auth = req.get_header_value("Authorization");
       if (!equal_constant_time(auth, "Bearer " + config_.token)) {
         res.set_header("WWW-Authenticate", "Bearer realm=\"shearbox\"");
@@ -282,6 +287,13 @@ void Service::install() {
           send_problem(res, 404, "/problems/not-found", "Not found",
                        "no resource at " + req.path + "; see /v1/openapi.json");
         }));
+}
+
+bool Service::is_open_path(const std::string& path) const {
+  if (path.rfind("/v1/", 0) == 0) return false;  // the API always wants the token
+  for (const Route& r : routes_)
+    if (r.open && matches_template(r.path, path)) return true;
+  return false;
 }
 
 std::string Service::route_label(const std::string& path) const {

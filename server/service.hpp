@@ -6,6 +6,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -55,6 +56,10 @@ struct Route {
   std::function<void(const httplib::Request&, httplib::Response&,
                      const std::vector<std::string>& path_params)>
       handler;
+  std::string content_type = "application/json";  // of a 2xx body, for the OpenAPI document
+  // Served without the bearer token: the pages' static shells and assets, which hold no data
+  // (their script asks for the token and sends it with every API request; docs/SERVICE.md).
+  bool open = false;
 };
 
 class Service {
@@ -81,8 +86,13 @@ class Service {
 
  private:
   void build_routes();
+  void build_plot_routes();  // server/plot_routes.cpp
+  void build_page_routes();  // server/page_routes.cpp
+  // The job if it has succeeded; otherwise answers 404 or 409 itself and returns nothing.
+  std::optional<JobRow> succeeded_job(httplib::Response& res, const std::string& id) const;
   void install();
   std::string route_label(const std::string& path) const;
+  bool is_open_path(const std::string& path) const;  // a route served without the token
 
   ServiceConfig config_;
   Metrics metrics_;

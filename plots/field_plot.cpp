@@ -1,0 +1,157 @@
+#include "plots/field_plot.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "plots/axes.hpp"
+#include "plots/colour_scale.hpp"
+#include "plots/svg.hpp"
+
+namespace shearbox::plots {
+
+namespace {
+
+// The level band of v: edges lo + k step, k = 0..bands.
+int band_of(double v, const Ticks& levels, int bands) {
+  const int b = static_cast<int>(std::floor((v - levels.lo) / levels.step));
+  return std::clamp(b, 0, bands - 1);
+}
+
+// Iso-lines at `level` by marching squares over the node grid: in each cell, the crossings of
+// the level on its four edges, joined in pairs (a saddle joins them in edge order).
+std::string iso_lines(const FieldGrid& g, double level, const Scale& sx, const Scale& sy) {
+  std::string d;
+  auto at = [&](int i, int j) { return g.values[static_cast<std::size_t>(j * g.nx + i)]; };
+  for (int j = 0; j + 1 < g.ny; ++j)
+    for (int i = 0; i + 1 < g.nx; ++i) {
+      const double v[4] = {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)};
+      const double cx[4] = {0, 1, 1, 0}, cy[4] = {0, 0, 1, 1};
+      double px[4], py[4];
+      int n = 0;
+      for (int e = 0; e < 4; ++e) {
+        const double a = v[e], b = v[(e + 1) % 4];
+        if (!std::isfinite(a) || !std::isfinite(b)) continue;
+        if ((a < level) == (b < level)) continue;
+        const double f = (level - a) / (b - a);
+        px[n] = cx[e] + f * (cx[(e + 1) % 4] - cx[e]);
+        py[n] = cy[e] + f * (cy[(e + 1) % 4] - cy[e]);
+        ++n;
+      }
+      for (int k = 0; k + 1 < n; k += 2) {
+        auto X = [&](double f) { return sx(g.x0_mm + (i + f) * g.dx_mm); };
+        auto Y = [&](double f) { return sy(g.y0_mm + (j + f) * g.dy_mm); };
+        path_point(d, true, X(px[k]), Y(py[k]));
+        path_point(d, false, X(px[k + 1]), Y(py[k + 1]));
+      }
+    }
+  return d;
+}
+
+}  // namespace
+
+std::string draw_field(const FieldPlotSpec& spec) {
+  FieldPlotSpec s = spec;
+  FieldGrid& g = s.grid;
+  g.nx = std::max(g.nx, 1);
+  g.ny = std::max(g.ny, 1);
+  // A grid short of values (a damaged document) shows the missing nodes as blank.
+  g.values.resize(static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny),
+                  std::nan(""));
+  const double W = 640.0, left = 64.0, right = W - 120.0, top = 40.0;
+  const double x_lo = g.x0_mm - 0.5 * g.dx_mm, x_hi = g.x0_mm + (g.nx - 0.5) * g.dx_mm;
+  const double y_lo = g.y0_mm - 0.5 * g.dy_mm, y_hi = g.y0_mm + (g.ny - 0.5) * g.dy_mm;
+  const double mm = std::min((right - left) / (x_hi - x_lo), 380.0 / (y_hi - y_lo));
+  const double map_w = (x_hi - x_lo) * mm, map_h = (y_hi - y_lo) * mm;
+  const double bottom = top + map_h, H = bottom + 56.0;
+  const Scale sx{x_lo, x_hi, left, left + map_w}, sy{y_lo, y_hi, bottom, top};
+  Svg svg(W, H, s.title);
+  svg.text(W / 2.0, 22.0, s.title, "font-size=\"15\" font-weight=\"bold\"", "middle");
+
+  const Extent e = extent_of(g.values);
+  const Ticks levels = nice_ticks(e.lo, e.hi, 8);
+  const int bands = std::max(1, static_cast<int>(levels.values.size()) - 1);
+
+  // Filled contours: each node's cell in the colour of its level band, runs along a row merged.
+  svg.open_group("class=\"field\" shape-rendering=\"crispEdges\" data-x-domain=\"" + exact(x_lo) +
+                 " " + exact(x_hi) + "\" data-y-domain=\"" + exact(y_lo) + " " + exact(y_hi) +
+                 "\" data-x-range=\"" + exact(sx.p0) + " " + exact(sx.p1) + "\" data-y-range=\"" +
+                 exact(sy.p0) + " " + exact(sy.p1) + "\"");
+  for (int j = 0; j < g.ny; ++j) {
+    int i = 0;
+    while (i < g.nx) {
+      const double v = g.values[static_cast<std::size_t>(j * g.nx + i)];
+      if (!std::isfinite(v)) {
+        ++i;
+        continue;
+      }
+      const int b = band_of(v, levels, bands);
+      int k = i + 1;
+      while (k < g.nx) {
+        const double w = g.values[static_cast<std::size_t>(j * g.nx + k)];
+        if (!std::isfinite(w) || band_of(w, levels, bands) != b) break;
+        ++k;
+      }
+      const double xa = sx(g.x0_mm + (i - 0.5) * g.dx_mm), xb = sx(g.x0_mm + (k - 0.5) * g.dx_mm);
+      const double ya = sy(g.y0_mm + (j + 0.5) * g.dy_mm), yb = sy(g.y0_mm + (j - 0.5) * g.dy_mm);
+      svg.rect(xa, ya, xb - xa, yb - ya,
+               "fill=\"" + viridis((b + 0.5) / bands) + "\" data-level=\"" + std::to_string(b) +
+                   "\"");
+      i = k;
+    }
+  }
+  svg.close_group();
+  std::string iso;
+  for (std::size_t k = 1; k + 1 < levels.values.size(); ++k) {
+    const std::string d = iso_lines(g, levels.values[k], sx, sy);
+    if (!d.empty()) iso += (iso.empty() ? "" : " ") + d;
+  }
+  svg.path(iso, "class=\"iso-lines\" fill=\"none\" stroke=\"#000000\" stroke-opacity=\"0.45\" "
+                "stroke-width=\"0.6\"");
+
+  // The band centre line over the field: black under white, visible on dark and light levels.
+  if (!s.band_x_mm.empty()) {
+    std::string d;
+    for (std::size_t k = 0; k < s.band_x_mm.size() && k < s.band_y_mm.size(); ++k)
+      path_point(d, k == 0, sx(s.band_x_mm[k]), sy(s.band_y_mm[k]));
+    svg.path(d, "fill=\"none\" stroke=\"#000000\" stroke-width=\"4\" stroke-linejoin=\"round\"");
+    svg.path(d, "class=\"band-line\" fill=\"none\" stroke=\"#ffffff\" stroke-width=\"1.8\" "
+                "stroke-dasharray=\"6 3\" stroke-linejoin=\"round\"");
+  }
+  svg.rect(left, top, map_w, map_h, "fill=\"none\" stroke=\"#000000\"");
+
+  // Axes in mm.
+  const Ticks tx = nice_ticks(x_lo, x_hi, 6), ty = nice_ticks(y_lo, y_hi, 4);
+  for (const double v : tx.values) {
+    if (v < x_lo - 1e-9 || v > x_hi + 1e-9) continue;
+    svg.line(sx(v), bottom, sx(v), bottom + 5.0, "stroke=\"#000000\"");
+    svg.text(sx(v), bottom + 18.0, tick_label(v, tx.decimals), "font-size=\"12\"", "middle");
+  }
+  for (const double v : ty.values) {
+    if (v < y_lo - 1e-9 || v > y_hi + 1e-9) continue;
+    svg.line(left - 5.0, sy(v), left, sy(v), "stroke=\"#000000\"");
+    svg.text(left - 8.0, sy(v) + 4.0, tick_label(v, ty.decimals), "font-size=\"12\"", "end");
+  }
+  svg.text(left + map_w / 2.0, H - 20.0, "x, reference position (mm)", "", "middle");
+  svg.text(16.0, top + map_h / 2.0, "y (mm)", "", "middle", -90.0);
+  if (!s.band_x_mm.empty())
+    svg.text(left, H - 4.0, "dashed: band centre line (height of the largest shear strain)",
+             "font-size=\"11\"");
+
+  // Colour bar: one box per level band, its edges labelled.
+  const double bx = right + 22.0, bw = 16.0;
+  const double bar_h = std::max(120.0, map_h), bt = top;
+  const double band_h = bar_h / bands;
+  for (int b = 0; b < bands; ++b)
+    svg.rect(bx, bt + bar_h - (b + 1) * band_h, bw, band_h,
+             "fill=\"" + viridis((b + 0.5) / bands) + "\"");
+  svg.rect(bx, bt, bw, bar_h, "fill=\"none\" stroke=\"#000000\"");
+  const int every = bands > 10 ? 2 : 1;
+  for (int k = 0; k <= bands; k += every)
+    svg.text(bx + bw + 5.0, bt + bar_h - k * band_h + 4.0,
+             tick_label(levels.values[static_cast<std::size_t>(k)], levels.decimals + 1),
+             "font-size=\"11\"");
+  svg.text(W - 8.0, bt + bar_h / 2.0, s.quantity, "font-size=\"12\"", "middle", -90.0);
+  return svg.finish();
+}
+
+}  // namespace shearbox::plots

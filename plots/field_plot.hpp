@@ -1,0 +1,26 @@
+// Strain-field contour plots (physics.md §5.2): filled contours of one strain component on the
+// reference grid, iso-lines at the level edges, a colour bar, and the band centre line (§5.5)
+// drawn over them. The specimen is drawn to scale (one mm is the same length across and up).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace shearbox::plots {
+
+struct FieldGrid {
+  double x0_mm = 0.0, y0_mm = 0.0, dx_mm = 1.0, dy_mm = 1.0;
+  int nx = 0, ny = 0;
+  std::vector<double> values;  // row-major, index j * nx + i
+};
+
+struct FieldPlotSpec {
+  std::string title;
+  std::string quantity;  // the colour bar's label, e.g. "shear strain e12 (–)"
+  FieldGrid grid;
+  std::vector<double> band_x_mm, band_y_mm;  // the band centre line; empty when none
+};
+
+std::string draw_field(const FieldPlotSpec& spec);
+
+}  // namespace shearbox::plots

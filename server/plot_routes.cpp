@@ -1,0 +1,89 @@
+// The plot routes: a job's plots as SVG drawn from its stored result sections (plots/), listed at
+// /v1/jobs/{id}/plots. Results never change once stored, so a plot is drawn on request and the
+// client may keep it.
+#include <httplib.h>
+
+#include "plots/job_plots.hpp"
+#include "server/documents.hpp"
+#include "server/service.hpp"
+
+namespace shearbox::server {
+
+using json = nlohmann::json;
+using httplib::Request;
+using httplib::Response;
+using Params = std::vector<std::string>;
+
+namespace {
+
+// The documents the plots are drawn from: the stored sections, and the normalised spec (the
+// target normal stress) from the job row.
+plots::JobDocuments job_documents(Store& store, const JobRow& row) {
+  auto section = [&](const char* name) {
+    const std::optional<std::string> text = store.result(row.id, name);
+    return text ? json::parse(*text, nullptr, false) : json(nullptr);
+  };
+  plots::JobDocuments d;
+  d.spec = json::parse(row.request_json, nullptr, false);
+  d.parameters = section("parameters");
+  d.curves = section("curves");
+  d.fields = section("fields");
+  d.bands = section("bands");
+  d.columns = section("columns");
+  d.fabric = section("fabric");
+  return d;
+}
+
+}  // namespace
+
+void Service::build_plot_routes() {
+  Store& store = *store_;
+  routes_.push_back(
+      {"GET",
+       "/v1/jobs/{id}/plots",
+       "listPlots",
+       "The job's plots (SVG): name, title and link of each; switched-off analyses have none",
+       {},
+       {200, 404, 409},
+       false,
+       [&store, this](const Request&, Response& res, const Params& p) {
+         const std::string& id = p.at(0);
+         const std::optional<JobRow> row = succeeded_job(res, id);
+         if (!row) return;
+         json list = json::array();
+         for (const plots::PlotInfo& info : plots::list_plots(job_documents(store, *row)))
+           list.push_back({{"name", info.name},
+                           {"title", info.title},
+                           {"link", "/v1/jobs/" + id + "/plots/" + info.name + ".svg"}});
+         send_json(res, 200, {{"job_id", id}, {"plots", list}});
+       }});
+
+  routes_.push_back(
+      {"GET",
+       "/v1/jobs/{id}/plots/{name}.svg",
+       "getPlot",
+       "One plot as SVG (names as listed by /v1/jobs/{id}/plots)",
+       {},
+       {200, 404, 409},
+       false,
+       [&store, this](const Request&, Response& res, const Params& p) {
+         const std::string& id = p.at(0);
+         const std::optional<JobRow> row = succeeded_job(res, id);
+         if (!row) return;
+         const std::optional<std::string> svg =
+             plots::draw_plot(job_documents(store, *row), p.at(1));
+         if (!svg)
+           return send_problem(res, 404, "/problems/no-plot", "No such plot",
+                               "job " + id + " has no plot '" + p.at(1) +
+                                   "' (its analysis was switched off, or the name is not one "
+                                   "of GET /v1/jobs/" + id + "/plots)");
+         res.set_header("Cache-Control", "private, max-age=3600");
+         // Opened on its own an SVG is a document: it may not run scripts or load anything.
+         res.set_header("Content-Security-Policy", "default-src 'none'; style-src 'unsafe-inline'");
+         res.set_header("X-Content-Type-Options", "nosniff");
+         res.set_content(*svg, "image/svg+xml; charset=utf-8");
+       },
+       "image/svg+xml"});
+}
+
+}  // namespace shearbox::server
