@@ -20,12 +20,13 @@ Ticks nice_ticks(double lo, double hi, int target) {
   const double nice = m <= 1.0 ? 1.0 : m <= 2.0 ? 2.0 : m <= 5.0 ? 5.0 : 10.0;
   Ticks t;
   t.step = nice * mag;
-  // A small tolerance so data that sits on a tick (0, 10 mm) does not open a further step.
-  const double eps = 1e-9 * t.step;
+  // Data within 1e-4 of a step past a tick (a record at 1.5000018 mm) does not open a further
+  // step; the range still takes it in, a fraction of a pixel past the end tick.
+  const double eps = 1e-4 * t.step;
   const double first = std::floor((lo + eps) / t.step);
   const double last = std::ceil((hi - eps) / t.step);
-  t.lo = first * t.step;
-  t.hi = last * t.step;
+  t.lo = std::min(first * t.step, lo);
+  t.hi = std::max(last * t.step, hi);
   for (double k = first; k <= last + 0.5; k += 1.0) t.values.push_back(k * t.step);
   t.decimals = std::max(0, static_cast<int>(-std::floor(std::log10(t.step) + 1e-9)));
   return t;

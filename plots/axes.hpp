@@ -15,9 +15,9 @@ struct Scale {
 };
 
 struct Ticks {
-  double lo = 0.0, hi = 1.0;  // the axis range: whole steps, covering the data
+  double lo = 0.0, hi = 1.0;  // the axis range: whole steps (or the data, a hair beyond one)
   double step = 0.2;
-  std::vector<double> values;  // lo, lo + step, ..., hi
+  std::vector<double> values;  // the ticks: whole multiples of step from lo to hi
   int decimals = 1;            // for the labels: enough to tell neighbouring ticks apart
 };
 

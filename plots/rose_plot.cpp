@@ -10,7 +10,7 @@ namespace shearbox::plots {
 
 std::string draw_rose(const RosePlotSpec& s) {
   const double pi = std::numbers::pi;
-  const double W = 640.0, H = 560.0, cx = 300.0, cy = 300.0, R = 210.0;
+  const double W = 640.0, H = 600.0, cx = 320.0, cy = 290.0, R = 205.0;
   Svg svg(W, H, s.title);
   svg.text(W / 2.0, 22.0, s.title, "font-size=\"15\" font-weight=\"bold\"", "middle");
 
@@ -27,7 +27,10 @@ std::string draw_rose(const RosePlotSpec& s) {
   for (const double v : rt.values) {
     if (v <= 0.0) continue;
     svg.circle(cx, cy, sr(v), "fill=\"none\" stroke=\"#d0d0d0\"");
-    svg.text(cx + 4.0, cy - sr(v) - 3.0, tick_label(v, rt.decimals), "font-size=\"11\"");
+    // Along the 80-degree line, clear of the spokes.
+    const double th = 80.0 * pi / 180.0;
+    svg.text(px(v, th) + 3.0, py(v, th) - 3.0, tick_label(v, rt.decimals),
+             "font-size=\"11\" fill=\"#444444\"");
   }
   for (int a = 0; a < 360; a += 30) {
     const double th = a * pi / 180.0;

@@ -45,6 +45,10 @@ shearbox_test(analysis_tests
 add_executable(scene_tests scene/test_direct_shear.cpp)
 target_link_libraries(scene_tests PRIVATE shearbox_api shearbox_flags shearbox_doctest_main)
 add_test(NAME scene_tests COMMAND scene_tests)
+# The SVG plots without a browser: well-formed XML, axes covering the data, known points placed.
+shearbox_test(plots_tests plots/test_plots.cpp)
+target_link_libraries(plots_tests PRIVATE shearbox_plots)
+
 # The longest test (22 s in Release, 172-199 s under ASan+UBSan) starts first. A clean clone has no
 # ctest cost data, so ctest ran in declaration order and began scene_tests near the end: CI's ASan
 # suite ended with it running alone, one slot idle for 28 s (2026-12-16: twice the 524 s wall less
