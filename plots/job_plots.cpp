@@ -76,7 +76,7 @@ std::optional<ChartSpec> curve_chart(const JobDocuments& d, const std::string& n
   } else if (name == "energy") {
     if (!has_column(d, "boundary_work_J")) return std::nullopt;
     c.title = "Energy balance of the shearing stage";
-    c.y_label = "energy from the start of shearing (J)";
+    c.y_label = "energy (J): work, dissipation from start of shear";
     c.y_includes_zero = true;
     c.series.push_back(curve(d, "boundary_work_J", "boundary work"));
     c.series.push_back(curve(d, "elastic_energy_J", "elastic"));

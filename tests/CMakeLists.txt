@@ -86,3 +86,16 @@ add_test(NAME server_help COMMAND shearbox serve --help)
 set_tests_properties(server_help PROPERTIES PASS_REGULAR_EXPRESSION "SHEARBOX_PORT.*SHEARBOX_DB")
 add_test(NAME server_bad_flag COMMAND shearbox serve --workers zero)
 set_tests_properties(server_bad_flag PROPERTIES WILL_FAIL TRUE)
+
+# The pages in headless Chromium against the real server (tests/pages/browser_test.py); skipped
+# (77) where Chromium, chromedriver or python3-selenium are missing (the "test" role of
+# scripts/debian-packages.txt). Its screenshots land in the build folder, for a person to look at.
+# Debian's python3-selenium is installed for Debian's python3, which an interpreter earlier on
+# PATH (pyenv, a venv) would not see.
+find_program(SHEARBOX_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SHEARBOX_DEBIAN_PYTHON)
+  add_test(NAME pages_browser
+           COMMAND ${SHEARBOX_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/pages/browser_test.py
+                   $<TARGET_FILE:shearbox> ${CMAKE_BINARY_DIR}/pages-screenshots)
+  set_tests_properties(pages_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

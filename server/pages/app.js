@@ -186,21 +186,24 @@ function specTable(request) {
            h('th', {}, 'Value'), h('th', {}, 'Unit'))), h('tbody', {}, rows));
 }
 
+const TERMINAL = ['succeeded', 'failed', 'cancelled'];
+
 function statusBlock(doc) {
   const p = doc.progress || {};
   const f = fraction(doc);
   const facts = h('dl', {class: 'facts', id: 'status'},
-      h('dt', {}, 'Status'), h('dd', {}, statusText(doc)),
-      h('dt', {}, 'Stage'), h('dd', {id: 'stage'}, p.stage ?? '–'),
-      h('dt', {}, 'Progress'), h('dd', {id: 'progress'}, f === null ? '–' : Math.round(100 * f) + ' %'),
-      h('dt', {}, 'Shear displacement'),
-      h('dd', {}, typeof p.displacement_mm === 'number' ? number(p.displacement_mm) + ' mm' : '–'),
-      h('dt', {}, 'Time left (estimate)'), h('dd', {id: 'eta'}, duration(p.eta_s)),
-      h('dt', {}, 'Created'), h('dd', {}, doc.created), h('dt', {}, 'Started'),
+      h('dt', {}, 'Status'), h('dd', {}, statusText(doc)));
+  if (!TERMINAL.includes(doc.status))  // live progress while it waits or runs
+    facts.append(h('dt', {}, 'Stage'), h('dd', {id: 'stage'}, p.stage ?? '–'),
+        h('dt', {}, 'Progress'), h('dd', {id: 'progress'}, f === null ? '–' : Math.round(100 * f) + ' %'),
+        h('dt', {}, 'Shear displacement'),
+        h('dd', {}, typeof p.displacement_mm === 'number' ? number(p.displacement_mm) + ' mm' : '–'),
+        h('dt', {}, 'Time left (estimate)'), h('dd', {id: 'eta'}, duration(p.eta_s)));
+  facts.append(h('dt', {}, 'Created'), h('dd', {}, doc.created), h('dt', {}, 'Started'),
       h('dd', {}, doc.started ?? '–'), h('dt', {}, 'Finished'), h('dd', {}, doc.finished ?? '–'),
       h('dt', {}, 'Attempt'), h('dd', {}, String(doc.attempt)));
   const block = h('section', {}, facts);
-  if (f !== null && !['succeeded', 'failed', 'cancelled'].includes(doc.status))
+  if (f !== null && !TERMINAL.includes(doc.status))
     block.append(h('div', {class: 'progress', role: 'progressbar', 'aria-valuenow':
                            Math.round(100 * f)}, h('div', {style: null})));
   const bar = block.querySelector('.progress > div');
@@ -224,8 +227,8 @@ async function inlineSvg(href) {
 async function plotFigure(plot) {
   const fig = h('figure', {class: 'plot', 'data-plot': plot.name});
   fig.append(await inlineSvg(plot.link),
-             h('figcaption', {class: 'caption'}, plot.title, ' · ',
-               download(plot.link, 'SVG', plot.name + '.svg')));
+             h('figcaption', {class: 'caption'}, 'Download ',
+               download(plot.link, plot.name + '.svg', plot.name + '.svg')));
   return fig;
 }
 
@@ -277,7 +280,14 @@ async function resultsSections(doc) {
     const ext = key.endsWith('_csv') ? '.csv' : key === 'export' ? '.ags' : '.json';
     downloads.append(download(href, names[key] || key, doc.id + '-' + key + ext), ' ');
   }
-  return [h('h2', {}, 'Downloads'), downloads, await plotsSection(doc.id),
+  // The key results first (the status document's summary), with their units.
+  const key = h('dl', {class: 'facts', id: 'summary'});
+  for (const [name, value] of Object.entries(doc.summary || {})) {
+    const unit = params[name] && params[name].unit ? ' ' + params[name].unit : '';
+    key.append(h('dt', {}, name), h('dd', {}, number(value) + unit));
+  }
+  return [h('h2', {}, 'Key results'), key, h('h2', {}, 'Downloads'), downloads,
+          await plotsSection(doc.id),
           h('h2', {}, 'Derived parameters'),
           h('table', {id: 'parameters'}, h('thead', {}, h('tr', {}, h('th', {}, 'Parameter'),
             h('th', {}, 'Value'), h('th', {}, 'Unit'))), h('tbody', {}, rows))];
@@ -297,7 +307,7 @@ async function jobPage(app, id) {
   app.replaceChildren(title, label, h('p', {}, 'Preset ', doc.preset ?? '–'), status);
   const results = h('div', {id: 'results'});
   app.append(results, h('h2', {}, 'Specimen, material and test'), specTable(doc.request));
-  while (!['succeeded', 'failed', 'cancelled'].includes(doc.status)) {
+  while (!TERMINAL.includes(doc.status)) {
     await new Promise((r) => setTimeout(r, POLL_MS));
     doc = await apiJson('/v1/jobs/' + id);
     status.replaceChildren(statusBlock(doc));
