@@ -45,9 +45,21 @@ double number_at(const json& j, const char* key) {
 
 std::string at_u(double u_mm) { return "u = " + fixed(u_mm, 2) + " mm"; }
 
+// The curve column each curve plot is about: without it (an older or partial result) the plot
+// does not exist.
+const char* primary_column(const std::string& name) {
+  if (name == "stress_ratio") return "stress_ratio";
+  if (name == "vertical_displacement") return "vertical_displacement_mm";
+  if (name == "normal_stress") return "normal_stress_kPa";
+  if (name == "energy") return "boundary_work_J";
+  return nullptr;
+}
+
 // The curve plots of the boundary measurements (and the window's where it was computed).
 std::optional<ChartSpec> curve_chart(const JobDocuments& d, const std::string& name) {
-  if (!has_column(d, "displacement_mm")) return std::nullopt;
+  const char* primary = primary_column(name);
+  if (!primary || !has_column(d, "displacement_mm") || !has_column(d, primary))
+    return std::nullopt;
   ChartSpec c;
   c.x_label = kShearDisplacement;
   if (name == "stress_ratio") {
@@ -74,19 +86,15 @@ std::optional<ChartSpec> curve_chart(const JobDocuments& d, const std::string& n
     if (std::isfinite(target) && !u.empty())
       c.series.push_back({"target", "target \u03c3n", {u.front(), u.back()}, {target, target}});
   } else if (name == "energy") {
-    if (!has_column(d, "boundary_work_J")) return std::nullopt;
     c.title = "Energy balance of the shearing stage";
     c.y_label = "energy (J): work, dissipation from start of shear";
     c.y_includes_zero = true;
     c.series.push_back(curve(d, "boundary_work_J", "boundary work"));
-    c.series.push_back(curve(d, "elastic_energy_J", "elastic"));
-    c.series.push_back(curve(d, "kinetic_energy_J", "kinetic"));
-    c.series.push_back(curve(d, "normal_dissipation_J", "normal damping"));
-    c.series.push_back(curve(d, "tangential_dissipation_J", "friction"));
-    c.series.push_back(curve(d, "rolling_dissipation_J", "rolling"));
-    c.series.push_back(curve(d, "energy_residual_J", "residual"));
-  } else {
-    return std::nullopt;
+    for (const auto& [key, legend] :
+         {std::pair{"elastic_energy_J", "elastic"}, {"kinetic_energy_J", "kinetic"},
+          {"normal_dissipation_J", "normal damping"}, {"tangential_dissipation_J", "friction"},
+          {"rolling_dissipation_J", "rolling"}, {"energy_residual_J", "residual"}})
+      if (has_column(d, key)) c.series.push_back(curve(d, key, legend));
   }
   return c;
 }
@@ -103,7 +111,8 @@ std::optional<std::size_t> snapshot_index(const std::string& name, const std::st
 }
 
 std::optional<std::string> field_plot(const JobDocuments& d, std::size_t k, const char* component) {
-  if (!d.fields.is_array() || k >= d.fields.size()) return std::nullopt;
+  if (!d.fields.is_array() || k >= d.fields.size() || !d.fields[k].contains("grid"))
+    return std::nullopt;
   const json& f = d.fields[k];
   const json& g = f.value("grid", json::object());
   FieldPlotSpec s;
@@ -123,7 +132,8 @@ std::optional<std::string> field_plot(const JobDocuments& d, std::size_t k, cons
 }
 
 std::optional<std::string> columns_plot(const JobDocuments& d, std::size_t k) {
-  if (!d.columns.is_array() || k >= d.columns.size()) return std::nullopt;
+  if (!d.columns.is_array() || k >= d.columns.size() || !d.columns[k].contains("columns"))
+    return std::nullopt;
   const json& snap = d.columns[k];
   ColumnsPlotSpec s;
   s.title = "Marked columns at " + at_u(number_at(snap, "displacement_mm")) + " (snapshot " +
@@ -200,13 +210,15 @@ std::vector<PlotInfo> list_plots(const JobDocuments& d, PlotSet set) {
   if (set == PlotSet::boundary) return out;
   if (d.fields.is_array())
     for (std::size_t k = 0; k < d.fields.size(); ++k) {
+      if (!d.fields[k].contains("grid")) continue;  // no geometry, nothing to draw on
       out.push_back({"field_e12_" + std::to_string(k), snapshot_title("Shear strain", d.fields, k)});
       out.push_back({"field_volumetric_" + std::to_string(k),
                      snapshot_title("Volumetric strain", d.fields, k)});
     }
   if (d.columns.is_array())
     for (std::size_t k = 0; k < d.columns.size(); ++k)
-      out.push_back({"columns_" + std::to_string(k),
+      if (d.columns[k].contains("columns"))
+        out.push_back({"columns_" + std::to_string(k),
                      snapshot_title("Marked columns", d.columns, k)});
   if (d.fabric.is_object()) {
     out.push_back({"rose_contact_normals", "Contact normals at peak"});

@@ -277,6 +277,13 @@ TEST_CASE("plots of switched-off analyses are absent, not empty") {
   CHECK_FALSE(draw_plot(full, "field_e12_"));
   CHECK_FALSE(draw_plot(full, "columns_+0"));
   CHECK(names_of(list_plots(full, PlotSet::boundary)).size() == 4);
+  // A result without the vertical displacement or the energy terms has no such plots.
+  JobDocuments partial = full_job();
+  partial.curves["columns"].erase("vertical_displacement_mm");
+  partial.curves["columns"].erase("boundary_work_J");
+  CHECK(names_of(list_plots(partial, PlotSet::boundary)) ==
+        std::vector<std::string>{"stress_ratio", "normal_stress"});
+  CHECK_FALSE(draw_plot(partial, "energy"));
   CHECK(list_plots(full, PlotSet::none).empty());
   CHECK(plot_set_named("boundary") == PlotSet::boundary);
   CHECK_FALSE(plot_set_named("some"));
