@@ -34,7 +34,8 @@ Ticks nice_ticks(double lo, double hi, int target) {
 
 std::string tick_label(double v, int decimals) {
   char buf[64];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
+  const auto [end, ec] =
+      std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
   std::string s(buf, ec == std::errc() ? end : buf);
   // "-0.0" -> "0.0": a rounded zero has no sign.
   if (!s.empty() && s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);

@@ -40,8 +40,12 @@ void marker(Svg& svg, std::size_t k, double x, double y, const Tone& t) {
   fill += t.colour;
   fill += "\" stroke=\"#ffffff\" stroke-width=\"0.8\"";
   switch (k % 3) {
-    case 0: svg.circle(x, y, 4.0, fill + " class=\"marker\""); break;
-    case 1: svg.rect(x - 3.6, y - 3.6, 7.2, 7.2, fill + " class=\"marker\""); break;
+    case 0:
+      svg.circle(x, y, 4.0, fill + " class=\"marker\"");
+      break;
+    case 1:
+      svg.rect(x - 3.6, y - 3.6, 7.2, 7.2, fill + " class=\"marker\"");
+      break;
     default: {
       std::string d;
       path_point(d, true, x, y - 4.6);
@@ -124,9 +128,9 @@ std::string draw_chart(const ChartSpec& c) {
   svg.text(18.0, (top + bottom) / 2.0, c.y_label, "", "middle", -90.0);
 
   svg.open_group("class=\"plot-area\" data-x-domain=\"" + exact(tx.lo) + " " + exact(tx.hi) +
-                 "\" data-y-domain=\"" + exact(ty.lo) + " " + exact(ty.hi) +
-                 "\" data-x-range=\"" + exact(left) + " " + exact(right) +
-                 "\" data-y-range=\"" + exact(bottom) + " " + exact(top) + "\"");
+                 "\" data-y-domain=\"" + exact(ty.lo) + " " + exact(ty.hi) + "\" data-x-range=\"" +
+                 exact(left) + " " + exact(right) + "\" data-y-range=\"" + exact(bottom) + " " +
+                 exact(top) + "\"");
   for (std::size_t k = 0; k < c.series.size(); ++k) {
     const Series& s = c.series[k];
     const std::size_t n = std::min(s.x.size(), s.y.size());

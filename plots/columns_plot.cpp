@@ -15,7 +15,7 @@ std::string draw_columns(const ColumnsPlotSpec& s) {
     for (const double v : c.y0_mm) ey.add(v);
     for (const double v : c.y_mm) ey.add(v);
   }
-  const Ticks tx = nice_ticks(ex.lo, ex.hi, 8), ty = nice_ticks(ey.lo, ey.hi, 5);
+  const Ticks tx = nice_ticks(ex.lo, ex.hi, 10), ty = nice_ticks(ey.lo, ey.hi, 8);
   const double W = 640.0, left = 64.0, right = W - 18.0, top = 64.0;
   const double mm = std::min((right - left) / (tx.hi - tx.lo), 420.0 / (ty.hi - ty.lo));
   const double map_w = (tx.hi - tx.lo) * mm, map_h = (ty.hi - ty.lo) * mm;
@@ -42,9 +42,9 @@ std::string draw_columns(const ColumnsPlotSpec& s) {
   }
   svg.rect(left, top, map_w, map_h, "fill=\"none\" stroke=\"#000000\"");
   svg.open_group("class=\"plot-area\" data-x-domain=\"" + exact(tx.lo) + " " + exact(tx.hi) +
-                 "\" data-y-domain=\"" + exact(ty.lo) + " " + exact(ty.hi) +
-                 "\" data-x-range=\"" + exact(sx.p0) + " " + exact(sx.p1) +
-                 "\" data-y-range=\"" + exact(sy.p0) + " " + exact(sy.p1) + "\"");
+                 "\" data-y-domain=\"" + exact(ty.lo) + " " + exact(ty.hi) + "\" data-x-range=\"" +
+                 exact(sx.p0) + " " + exact(sx.p1) + "\" data-y-range=\"" + exact(sy.p0) + " " +
+                 exact(sy.p1) + "\"");
   for (const MarkedColumn& c : s.columns) {
     std::string ref, now, dots;
     for (std::size_t k = 0; k < c.x0_mm.size() && k < c.y0_mm.size(); ++k)

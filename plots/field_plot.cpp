@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "plots/axes.hpp"
 #include "plots/colour_scale.hpp"
@@ -17,34 +18,23 @@ int band_of(double v, const Ticks& levels, int bands) {
   return std::clamp(b, 0, bands - 1);
 }
 
-// Iso-lines at `level` by marching squares over the node grid: in each cell, the crossings of
-// the level on its four edges, joined in pairs (a saddle joins them in edge order).
-std::string iso_lines(const FieldGrid& g, double level, const Scale& sx, const Scale& sy) {
-  std::string d;
-  auto at = [&](int i, int j) { return g.values[static_cast<std::size_t>(j * g.nx + i)]; };
-  for (int j = 0; j + 1 < g.ny; ++j)
-    for (int i = 0; i + 1 < g.nx; ++i) {
-      const double v[4] = {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)};
-      const double cx[4] = {0, 1, 1, 0}, cy[4] = {0, 0, 1, 1};
-      double px[4], py[4];
-      int n = 0;
-      for (int e = 0; e < 4; ++e) {
-        const double a = v[e], b = v[(e + 1) % 4];
-        if (!std::isfinite(a) || !std::isfinite(b)) continue;
-        if ((a < level) == (b < level)) continue;
-        const double f = (level - a) / (b - a);
-        px[n] = cx[e] + f * (cx[(e + 1) % 4] - cx[e]);
-        py[n] = cy[e] + f * (cy[(e + 1) % 4] - cy[e]);
-        ++n;
-      }
-      for (int k = 0; k + 1 < n; k += 2) {
-        auto X = [&](double f) { return sx(g.x0_mm + (i + f) * g.dx_mm); };
-        auto Y = [&](double f) { return sy(g.y0_mm + (j + f) * g.dy_mm); };
-        path_point(d, true, X(px[k]), Y(py[k]));
-        path_point(d, false, X(px[k + 1]), Y(py[k + 1]));
-      }
-    }
-  return d;
+// The range the colour levels span: the 0.5th to the 99.5th percentile of the finite values. A
+// DEM strain field has grain-scale outliers (a rattler's cell at e12 = 7 beside a band at 0.3);
+// over the full range every level but one would be empty. Values beyond fall in the end levels,
+// whose colour-bar labels say so (<= and >=).
+Extent level_range(const std::vector<double>& values) {
+  std::vector<double> v;
+  for (const double x : values)
+    if (std::isfinite(x)) v.push_back(x);
+  Extent e;
+  if (v.empty()) return e;
+  std::sort(v.begin(), v.end());
+  const auto at = [&](double q) {
+    return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
+  };
+  e.add(at(0.005));
+  e.add(at(0.995));
+  return e;
 }
 
 }  // namespace
@@ -55,8 +45,7 @@ std::string draw_field(const FieldPlotSpec& spec) {
   g.nx = std::max(g.nx, 1);
   g.ny = std::max(g.ny, 1);
   // A grid short of values (a damaged document) shows the missing nodes as blank.
-  g.values.resize(static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny),
-                  std::nan(""));
+  g.values.resize(static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny), std::nan(""));
   const double W = 640.0, left = 64.0, right = W - 120.0, top = 40.0;
   const double x_lo = g.x0_mm - 0.5 * g.dx_mm, x_hi = g.x0_mm + (g.nx - 0.5) * g.dx_mm;
   const double y_lo = g.y0_mm - 0.5 * g.dy_mm, y_hi = g.y0_mm + (g.ny - 0.5) * g.dy_mm;
@@ -67,8 +56,9 @@ std::string draw_field(const FieldPlotSpec& spec) {
   Svg svg(W, H, s.title);
   svg.text(W / 2.0, 22.0, s.title, "font-size=\"15\" font-weight=\"bold\"", "middle");
 
-  const Extent e = extent_of(g.values);
+  const Extent all = extent_of(g.values), e = level_range(g.values);
   const Ticks levels = nice_ticks(e.lo, e.hi, 8);
+  const bool clipped_lo = all.lo<levels.lo, clipped_hi = all.hi> levels.hi;
   const int bands = std::max(1, static_cast<int>(levels.values.size()) - 1);
 
   // Filled contours: each node's cell in the colour of its level band, runs along a row merged.
@@ -93,20 +83,13 @@ std::string draw_field(const FieldPlotSpec& spec) {
       }
       const double xa = sx(g.x0_mm + (i - 0.5) * g.dx_mm), xb = sx(g.x0_mm + (k - 0.5) * g.dx_mm);
       const double ya = sy(g.y0_mm + (j + 0.5) * g.dy_mm), yb = sy(g.y0_mm + (j - 0.5) * g.dy_mm);
-      svg.rect(xa, ya, xb - xa, yb - ya,
-               "fill=\"" + viridis((b + 0.5) / bands) + "\" data-level=\"" + std::to_string(b) +
-                   "\"");
+      svg.rect(
+          xa, ya, xb - xa, yb - ya,
+          "fill=\"" + viridis((b + 0.5) / bands) + "\" data-level=\"" + std::to_string(b) + "\"");
       i = k;
     }
   }
   svg.close_group();
-  std::string iso;
-  for (std::size_t k = 1; k + 1 < levels.values.size(); ++k) {
-    const std::string d = iso_lines(g, levels.values[k], sx, sy);
-    if (!d.empty()) iso += (iso.empty() ? "" : " ") + d;
-  }
-  svg.path(iso, "class=\"iso-lines\" fill=\"none\" stroke=\"#000000\" stroke-opacity=\"0.45\" "
-                "stroke-width=\"0.6\"");
 
   // The band centre line over the field: black under white, visible on dark and light levels.
   if (!s.band_x_mm.empty()) {
@@ -114,8 +97,19 @@ std::string draw_field(const FieldPlotSpec& spec) {
     for (std::size_t k = 0; k < s.band_x_mm.size() && k < s.band_y_mm.size(); ++k)
       path_point(d, k == 0, sx(s.band_x_mm[k]), sy(s.band_y_mm[k]));
     svg.path(d, "fill=\"none\" stroke=\"#000000\" stroke-width=\"4\" stroke-linejoin=\"round\"");
-    svg.path(d, "class=\"band-line\" fill=\"none\" stroke=\"#ffffff\" stroke-width=\"1.8\" "
-                "stroke-dasharray=\"6 3\" stroke-linejoin=\"round\"");
+    svg.path(d,
+             "class=\"band-line\" fill=\"none\" stroke=\"#ffffff\" stroke-width=\"1.8\" "
+             "stroke-dasharray=\"6 3\" stroke-linejoin=\"round\"");
+  }
+  // The fitted straight band line over the span of the centre line: solid, black on white.
+  const Extent span = extent_of(s.band_x_mm);
+  if (std::isfinite(s.band_angle_deg) && std::isfinite(s.band_intercept_mm) && !span.empty()) {
+    const double slope = std::tan(s.band_angle_deg * std::numbers::pi / 180.0);
+    std::string d;
+    path_point(d, true, sx(span.lo), sy(s.band_intercept_mm + slope * span.lo));
+    path_point(d, false, sx(span.hi), sy(s.band_intercept_mm + slope * span.hi));
+    svg.path(d, "fill=\"none\" stroke=\"#ffffff\" stroke-width=\"4.5\"");
+    svg.path(d, "class=\"band-fit\" fill=\"none\" stroke=\"#000000\" stroke-width=\"2\"");
   }
   svg.rect(left, top, map_w, map_h, "fill=\"none\" stroke=\"#000000\"");
 
@@ -134,7 +128,9 @@ std::string draw_field(const FieldPlotSpec& spec) {
   svg.text(left + map_w / 2.0, H - 20.0, "x, reference position (mm)", "", "middle");
   svg.text(16.0, top + map_h / 2.0, "y (mm)", "", "middle", -90.0);
   if (!s.band_x_mm.empty())
-    svg.text(left, H - 4.0, "dashed: band centre line (height of the largest shear strain)",
+    svg.text(left, H - 4.0,
+             "dashed: band centre line (height of the largest shear strain per column); "
+             "solid: its straight fit",
              "font-size=\"11\"");
 
   // Colour bar: one box per level band, its edges labelled.
@@ -146,10 +142,12 @@ std::string draw_field(const FieldPlotSpec& spec) {
              "fill=\"" + viridis((b + 0.5) / bands) + "\"");
   svg.rect(bx, bt, bw, bar_h, "fill=\"none\" stroke=\"#000000\"");
   const int every = bands > 10 ? 2 : 1;
-  for (int k = 0; k <= bands; k += every)
-    svg.text(bx + bw + 5.0, bt + bar_h - k * band_h + 4.0,
-             tick_label(levels.values[static_cast<std::size_t>(k)], levels.decimals + 1),
-             "font-size=\"11\"");
+  for (int k = 0; k <= bands; k += every) {
+    std::string label = tick_label(levels.values[static_cast<std::size_t>(k)], levels.decimals);
+    if (k == 0 && clipped_lo) label = "\u2264 " + label;
+    if (k == bands && clipped_hi) label = "\u2265 " + label;
+    svg.text(bx + bw + 5.0, bt + bar_h - k * band_h + 4.0, label, "font-size=\"11\"");
+  }
   svg.text(W - 8.0, bt + bar_h / 2.0, s.quantity, "font-size=\"12\"", "middle", -90.0);
   return svg.finish();
 }

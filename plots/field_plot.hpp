@@ -1,8 +1,10 @@
 // Strain-field contour plots (physics.md §5.2): filled contours of one strain component on the
-// reference grid, iso-lines at the level edges, a colour bar, and the band centre line (§5.5)
-// drawn over them. The specimen is drawn to scale (one mm is the same length across and up).
+// reference grid (each node's cell in the colour of its level; no iso-lines, which on a DEM
+// field outline every grain-scale speck and add megabytes), a colour bar, and the band centre line
+// (§5.5) drawn over them. The specimen is drawn to scale (one mm is the same length across and up).
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,9 @@ struct FieldPlotSpec {
   std::string quantity;  // the colour bar's label, e.g. "shear strain e12 (–)"
   FieldGrid grid;
   std::vector<double> band_x_mm, band_y_mm;  // the band centre line; empty when none
+  // The straight line fitted to it (physics.md §5.5): y = intercept + tan(angle) x; NaN if none.
+  double band_angle_deg = std::nan("");
+  double band_intercept_mm = std::nan("");
 };
 
 std::string draw_field(const FieldPlotSpec& spec);

@@ -58,8 +58,7 @@ const char* primary_column(const std::string& name) {
 // The curve plots of the boundary measurements (and the window's where it was computed).
 std::optional<ChartSpec> curve_chart(const JobDocuments& d, const std::string& name) {
   const char* primary = primary_column(name);
-  if (!primary || !has_column(d, "displacement_mm") || !has_column(d, primary))
-    return std::nullopt;
+  if (!primary || !has_column(d, "displacement_mm") || !has_column(d, primary)) return std::nullopt;
   ChartSpec c;
   c.x_label = kShearDisplacement;
   if (name == "stress_ratio") {
@@ -90,10 +89,12 @@ std::optional<ChartSpec> curve_chart(const JobDocuments& d, const std::string& n
     c.y_label = "energy (J): work, dissipation from start of shear";
     c.y_includes_zero = true;
     c.series.push_back(curve(d, "boundary_work_J", "boundary work"));
-    for (const auto& [key, legend] :
-         {std::pair{"elastic_energy_J", "elastic"}, {"kinetic_energy_J", "kinetic"},
-          {"normal_dissipation_J", "normal damping"}, {"tangential_dissipation_J", "friction"},
-          {"rolling_dissipation_J", "rolling"}, {"energy_residual_J", "residual"}})
+    for (const auto& [key, legend] : {std::pair{"elastic_energy_J", "elastic"},
+                                      {"kinetic_energy_J", "kinetic"},
+                                      {"normal_dissipation_J", "normal damping"},
+                                      {"tangential_dissipation_J", "friction"},
+                                      {"rolling_dissipation_J", "rolling"},
+                                      {"energy_residual_J", "residual"}})
       if (has_column(d, key)) c.series.push_back(curve(d, key, legend));
   }
   return c;
@@ -120,13 +121,19 @@ std::optional<std::string> field_plot(const JobDocuments& d, std::size_t k, cons
   s.title = std::string(shear ? "Shear strain e12" : "Volumetric strain") + " at " +
             at_u(number_at(f, "displacement_mm")) + " (snapshot " + std::to_string(k) + ")";
   s.quantity = shear ? "shear strain e12 (\u2013)" : "volumetric strain (\u2013), + compression";
-  s.grid = {number_at(g, "x0_mm"), number_at(g, "y0_mm"),   number_at(g, "dx_mm"),
-            number_at(g, "dy_mm"), g.value("nx", 0),        g.value("ny", 0),
+  s.grid = {number_at(g, "x0_mm"),
+            number_at(g, "y0_mm"),
+            number_at(g, "dx_mm"),
+            number_at(g, "dy_mm"),
+            g.value("nx", 0),
+            g.value("ny", 0),
             numbers(f.value(component, json::array()))};
   if (d.bands.is_object() && d.bands.contains("snapshots") && k < d.bands["snapshots"].size()) {
     const json& line = d.bands["snapshots"][k].value("peak_line", json::object());
     s.band_x_mm = numbers(line.value("x_mm", json::array()));
     s.band_y_mm = numbers(line.value("y_mm", json::array()));
+    s.band_angle_deg = number_at(d.bands["snapshots"][k], "band_angle_deg");
+    s.band_intercept_mm = number_at(d.bands["snapshots"][k], "intercept_mm");
   }
   return draw_field(s);
 }
@@ -139,10 +146,9 @@ std::optional<std::string> columns_plot(const JobDocuments& d, std::size_t k) {
   s.title = "Marked columns at " + at_u(number_at(snap, "displacement_mm")) + " (snapshot " +
             std::to_string(k) + ")";
   for (const json& c : snap.value("columns", json::array()))
-    s.columns.push_back({numbers(c.value("x0_mm", json::array())),
-                         numbers(c.value("y0_mm", json::array())),
-                         numbers(c.value("x_mm", json::array())),
-                         numbers(c.value("y_mm", json::array()))});
+    s.columns.push_back(
+        {numbers(c.value("x0_mm", json::array())), numbers(c.value("y0_mm", json::array())),
+         numbers(c.value("x_mm", json::array())), numbers(c.value("y_mm", json::array()))});
   return draw_columns(s);
 }
 
@@ -191,8 +197,8 @@ std::string snapshot_title(const char* what, const json& snaps, std::size_t k) {
 
 JobDocuments documents_of_result(const json& r) {
   auto section = [&r](const char* key) { return r.value(key, json(nullptr)); };
-  return {section("spec"),   section("parameters"), section("curves"), section("fields"),
-          section("bands"),  section("columns"),    section("fabric")};
+  return {section("spec"),  section("parameters"), section("curves"), section("fields"),
+          section("bands"), section("columns"),    section("fabric")};
 }
 
 std::optional<PlotSet> plot_set_named(const std::string& name) {
@@ -211,15 +217,16 @@ std::vector<PlotInfo> list_plots(const JobDocuments& d, PlotSet set) {
   if (d.fields.is_array())
     for (std::size_t k = 0; k < d.fields.size(); ++k) {
       if (!d.fields[k].contains("grid")) continue;  // no geometry, nothing to draw on
-      out.push_back({"field_e12_" + std::to_string(k), snapshot_title("Shear strain", d.fields, k)});
+      out.push_back(
+          {"field_e12_" + std::to_string(k), snapshot_title("Shear strain", d.fields, k)});
       out.push_back({"field_volumetric_" + std::to_string(k),
                      snapshot_title("Volumetric strain", d.fields, k)});
     }
   if (d.columns.is_array())
     for (std::size_t k = 0; k < d.columns.size(); ++k)
       if (d.columns[k].contains("columns"))
-        out.push_back({"columns_" + std::to_string(k),
-                     snapshot_title("Marked columns", d.columns, k)});
+        out.push_back(
+            {"columns_" + std::to_string(k), snapshot_title("Marked columns", d.columns, k)});
   if (d.fabric.is_object()) {
     out.push_back({"rose_contact_normals", "Contact normals at peak"});
     out.push_back({"rose_normal_force", "Mean normal contact force at peak"});

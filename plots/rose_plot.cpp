@@ -24,14 +24,8 @@ std::string draw_rose(const RosePlotSpec& s) {
   auto py = [&](double r, double th) { return cy - sr(r) * std::sin(th); };
 
   // Polar grid: circles at the radial ticks, spokes every 30 degrees.
-  for (const double v : rt.values) {
-    if (v <= 0.0) continue;
-    svg.circle(cx, cy, sr(v), "fill=\"none\" stroke=\"#d0d0d0\"");
-    // Along the 80-degree line, clear of the spokes.
-    const double th = 80.0 * pi / 180.0;
-    svg.text(px(v, th) + 3.0, py(v, th) - 3.0, tick_label(v, rt.decimals),
-             "font-size=\"11\" fill=\"#444444\"");
-  }
+  for (const double v : rt.values)
+    if (v > 0.0) svg.circle(cx, cy, sr(v), "fill=\"none\" stroke=\"#d0d0d0\"");
   for (int a = 0; a < 360; a += 30) {
     const double th = a * pi / 180.0;
     svg.line(cx, cy, px(rt.hi, th), py(rt.hi, th), "stroke=\"#d0d0d0\"");
@@ -49,8 +43,9 @@ std::string draw_rose(const RosePlotSpec& s) {
     if (!std::isfinite(v)) continue;
     const double r = std::fabs(v);
     const bool negative = s.signed_values && v < 0.0;
-    const std::string fill = negative ? "fill=\"#ffffff\" stroke=\"#5a5a5a\" stroke-dasharray=\"3 2\""
-                                      : "fill=\"#9ecae1\" stroke=\"#3a6d8c\"";
+    const std::string fill = negative
+                                 ? "fill=\"#ffffff\" stroke=\"#5a5a5a\" stroke-dasharray=\"3 2\""
+                                 : "fill=\"#9ecae1\" stroke=\"#3a6d8c\"";
     for (const double offset : {0.0, pi}) {
       const double th = s.theta_deg[k] * pi / 180.0 + offset;
       std::string d;
@@ -72,6 +67,17 @@ std::string draw_rose(const RosePlotSpec& s) {
     svg.path(d, "class=\"fit\" fill=\"none\" stroke=\"#b2182b\" stroke-width=\"2.2\"");
   }
 
+  // The radial tick labels on top of the sectors, with a white halo, along the 80-degree line.
+  for (const double v : rt.values) {
+    if (v <= 0.0) continue;
+    const double th = 80.0 * pi / 180.0;
+    svg.circle(cx, cy, sr(v),
+               "fill=\"none\" stroke=\"#707070\" stroke-width=\"0.6\" "
+               "stroke-dasharray=\"2 3\"");
+    svg.text(px(v, th) + 3.0, py(v, th) - 3.0, tick_label(v, rt.decimals),
+             "font-size=\"11\" stroke=\"#ffffff\" stroke-width=\"3\" paint-order=\"stroke\"");
+  }
+
   // Legend under the rose.
   double y = H - 34.0;
   svg.rect(40.0, y - 7.0, 14.0, 12.0, "fill=\"#9ecae1\" stroke=\"#3a6d8c\"");
@@ -79,7 +85,8 @@ std::string draw_rose(const RosePlotSpec& s) {
            "font-size=\"12\"");
   double x = 60.0 + (s.signed_values ? 150.0 : 90.0);
   if (s.signed_values) {
-    svg.rect(x, y - 7.0, 14.0, 12.0, "fill=\"#ffffff\" stroke=\"#5a5a5a\" stroke-dasharray=\"3 2\"");
+    svg.rect(x, y - 7.0, 14.0, 12.0,
+             "fill=\"#ffffff\" stroke=\"#5a5a5a\" stroke-dasharray=\"3 2\"");
     svg.text(x + 20.0, y + 4.0, "negative (radius = magnitude)", "font-size=\"12\"");
     x += 220.0;
   }

@@ -12,11 +12,11 @@ namespace shearbox::plots {
 
 struct RosePlotSpec {
   std::string title;
-  std::string quantity;           // the radial axis' label with its unit
-  std::vector<double> theta_deg;  // bin centres in [0, 180), equal widths
-  std::vector<double> values;     // per bin; NaN for a bin without contacts
+  std::string quantity;                         // the radial axis' label with its unit
+  std::vector<double> theta_deg;                // bin centres in [0, 180), equal widths
+  std::vector<double> values;                   // per bin; NaN for a bin without contacts
   std::function<double(double theta_rad)> fit;  // the fitted series; empty for none
-  std::string fit_name;                          // its legend text
+  std::string fit_name;                         // its legend text
   bool signed_values = false;  // shear force: radius |value|, the sign shown by the fill
 };
 

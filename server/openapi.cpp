@@ -171,8 +171,7 @@ json Service::openapi() const {
         resp["content"] = {
             {"application/problem+json", {{"schema", {{"$ref", "#/components/schemas/Problem"}}}}}};
       else if (code != 204 && code != 304)
-        resp["content"] = {
-            {r.path == "/metrics" ? "text/plain" : r.content_type, json::object()}};
+        resp["content"] = {{r.path == "/metrics" ? "text/plain" : r.content_type, json::object()}};
       if (r.operation_id == "getCurves" && code == 200)
         resp["content"]["text/csv"] = json::object();
       if (code == 429) resp["headers"] = {{"Retry-After", {{"schema", {{"type", "integer"}}}}}};

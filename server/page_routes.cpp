@@ -25,9 +25,7 @@ const PageAsset* find_asset(std::string_view name) {
 
 // The same bytes for the life of the binary: an ETag lets a browser revalidate with a 304.
 void send_asset(const Request& req, Response& res, const PageAsset& a) {
-  std::string etag = "\"";  // appended: GCC 12 warns falsely on "x" + std::string&&
-  etag += fnv1a_hex(a.body);
-  etag += '"';
+  const std::string etag = etag_of(a.body);
   res.set_header("ETag", etag);
   res.set_header("Cache-Control", "no-cache");
   res.set_header("X-Content-Type-Options", "nosniff");

@@ -76,7 +76,8 @@ void Service::build_plot_routes() {
            return send_problem(res, 404, "/problems/no-plot", "No such plot",
                                "job " + id + " has no plot '" + p.at(1) +
                                    "' (its analysis was switched off, or the name is not one "
-                                   "of GET /v1/jobs/" + id + "/plots)");
+                                   "of GET /v1/jobs/" +
+                                   id + "/plots)");
          res.set_header("Cache-Control", "private, max-age=3600");
          // Opened on its own an SVG is a document: it may not run scripts or load anything.
          res.set_header("Content-Security-Policy", "default-src 'none'; style-src 'unsafe-inline'");

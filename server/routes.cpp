@@ -68,13 +68,6 @@ std::string percent_encode(const std::string& s) {
   return out;
 }
 
-std::string etag_of(const std::string& body) {
-  std::string tag = "\"";  // built by appending: GCC 12 warns falsely on "x" + std::string&&
-  tag += fnv1a_hex(body);
-  tag += '"';
-  return tag;
-}
-
 // The column names of the curves in their CSV order (the stored CSV's header row).
 std::vector<std::string> csv_header(const std::string& csv) {
   std::vector<std::string> names;

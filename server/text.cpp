@@ -145,4 +145,11 @@ std::optional<std::int64_t> decode_cursor(std::string_view c) {
 
 std::string fnv1a_hex(std::string_view data) { return hex(fnv1a(data), 16); }
 
+std::string etag_of(std::string_view body) {
+  std::string tag = "\"";  // built by appending: GCC 12 warns falsely on "x" + std::string&&
+  tag += fnv1a_hex(body);
+  tag += '"';
+  return tag;
+}
+
 }  // namespace shearbox::server

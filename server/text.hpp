@@ -31,5 +31,7 @@ std::optional<std::int64_t> decode_cursor(std::string_view cursor);
 // FNV-1a 64-bit, as 16 hex digits (not cryptographic: it detects a changed body under a
 // repeated Idempotency-Key, where the full text is compared as well).
 std::string fnv1a_hex(std::string_view data);
+// A strong ETag of a body: its fnv1a_hex in double quotes.
+std::string etag_of(std::string_view body);
 
 }  // namespace shearbox::server

@@ -71,28 +71,30 @@ json column(std::initializer_list<double> v) { return json(std::vector<double>(v
 JobDocuments full_job() {
   JobDocuments d;
   d.spec = {{"test", {{"normal_stress_kPa", 100.0}}}};
-  d.curves["columns"] = {
-      {"displacement_mm", column({0, 1, 2, 3, 4, 5})},
-      {"stress_ratio", column({0, 0.4, 0.7, 0.62, 0.58, 0.57})},
-      {"vertical_displacement_mm", column({0, -0.02, 0.05, 0.11, 0.14, 0.15})},
-      {"normal_stress_kPa", column({100, 101, 99.5, 100.2, 100, 99.8})},
-      {"boundary_work_J", column({0, 1, 2.5, 4, 5.5, 7})},
-      {"elastic_energy_J", column({0.1, 0.2, 0.3, 0.3, 0.3, 0.3})},
-      {"kinetic_energy_J", column({0, 0, 0, 0, 0, 0})},
-      {"normal_dissipation_J", column({0, 0.1, 0.2, 0.3, 0.4, 0.5})},
-      {"tangential_dissipation_J", column({0, 0.7, 1.9, 3.3, 4.7, 6.1})},
-      {"rolling_dissipation_J", column({0, 0.05, 0.1, 0.1, 0.1, 0.1})},
-      {"energy_residual_J", column({0, -0.05, 0, 0, 0, 0})},
-      {"window_ratio_ds", column({0, 0.3, 0.55, 0.5, 0.48, 0.47})},
-      {"window_ratio_ps", json::array({nullptr, 0.35, 0.6, 0.52, 0.5, 0.49})}};
-  d.fields = json::array({{{"displacement_mm", 2.0},
-                           {"grid", {{"x0_mm", 0.0}, {"y0_mm", -2.0}, {"dx_mm", 2.0},
-                                     {"dy_mm", 2.0}, {"nx", 3}, {"ny", 3}}},
-                           {"e12", column({0, 0, 0, 0.1, 0.3, 0.1, 0, 0, 0})},
-                           {"volumetric", column({0, 0.01, 0, -0.02, -0.05, -0.02, 0, 0, 0})}}});
-  d.bands = {{"snapshots", json::array({{{"peak_line",
-                                          {{"x_mm", column({0, 2, 4})},
-                                           {"y_mm", column({0, 0, 0.5})}}}}})}};
+  d.curves["columns"] = {{"displacement_mm", column({0, 1, 2, 3, 4, 5})},
+                         {"stress_ratio", column({0, 0.4, 0.7, 0.62, 0.58, 0.57})},
+                         {"vertical_displacement_mm", column({0, -0.02, 0.05, 0.11, 0.14, 0.15})},
+                         {"normal_stress_kPa", column({100, 101, 99.5, 100.2, 100, 99.8})},
+                         {"boundary_work_J", column({0, 1, 2.5, 4, 5.5, 7})},
+                         {"elastic_energy_J", column({0.1, 0.2, 0.3, 0.3, 0.3, 0.3})},
+                         {"kinetic_energy_J", column({0, 0, 0, 0, 0, 0})},
+                         {"normal_dissipation_J", column({0, 0.1, 0.2, 0.3, 0.4, 0.5})},
+                         {"tangential_dissipation_J", column({0, 0.7, 1.9, 3.3, 4.7, 6.1})},
+                         {"rolling_dissipation_J", column({0, 0.05, 0.1, 0.1, 0.1, 0.1})},
+                         {"energy_residual_J", column({0, -0.05, 0, 0, 0, 0})},
+                         {"window_ratio_ds", column({0, 0.3, 0.55, 0.5, 0.48, 0.47})},
+                         {"window_ratio_ps", json::array({nullptr, 0.35, 0.6, 0.52, 0.5, 0.49})}};
+  d.fields = json::array(
+      {{{"displacement_mm", 2.0},
+        {"grid",
+         {{"x0_mm", 0.0}, {"y0_mm", -2.0}, {"dx_mm", 2.0}, {"dy_mm", 2.0}, {"nx", 3}, {"ny", 3}}},
+        {"e12", column({0, 0, 0, 0.1, 0.3, 0.1, 0, 0, 0})},
+        {"volumetric", column({0, 0.01, 0, -0.02, -0.05, -0.02, 0, 0, 0})}}});
+  d.bands = {
+      {"snapshots",
+       json::array({{{"peak_line", {{"x_mm", column({0, 2, 4})}, {"y_mm", column({0, 0, 0.5})}}},
+                     {"band_angle_deg", 45.0},
+                     {"intercept_mm", -1.0}}})}};
   d.columns = json::array({{{"displacement_mm", 2.0},
                             {"columns", json::array({{{"x0_mm", column({1, 1, 1})},
                                                       {"y0_mm", column({-2, 0, 2})},
@@ -212,10 +214,9 @@ TEST_CASE("text from outside is escaped") {
 TEST_CASE("every plot of a job is well-formed and its axes cover its data") {
   const JobDocuments d = full_job();
   const std::vector<std::string> names = names_of(list_plots(d));
-  CHECK(names == std::vector<std::string>{"stress_ratio", "vertical_displacement",
-                                          "normal_stress", "energy", "field_e12_0",
-                                          "field_volumetric_0", "columns_0",
-                                          "rose_contact_normals", "rose_normal_force",
+  CHECK(names == std::vector<std::string>{"stress_ratio", "vertical_displacement", "normal_stress",
+                                          "energy", "field_e12_0", "field_volumetric_0",
+                                          "columns_0", "rose_contact_normals", "rose_normal_force",
                                           "rose_shear_force"});
   for (const std::string& name : names) {
     CAPTURE(name);
@@ -224,8 +225,7 @@ TEST_CASE("every plot of a job is well-formed and its axes cover its data") {
     CHECK(shearbox::test::xml_problem(*svg) == "");
   }
   // The curve plots: every value of every series inside the axes.
-  for (const char* name : {"stress_ratio", "vertical_displacement", "normal_stress",
-                                  "energy"}) {
+  for (const char* name : {"stress_ratio", "vertical_displacement", "normal_stress", "energy"}) {
     CAPTURE(name);
     const std::string svg = *draw_plot(d, name);
     const Mapping m = mapping(svg);
@@ -252,7 +252,7 @@ TEST_CASE("every plot of a job is well-formed and its axes cover its data") {
   const std::vector<Point> target = path_points(attribute(ns, "data-series=\"target\"", "d"));
   REQUIRE(target.size() == 2);
   CHECK(target[0].y == doctest::Approx(m.y(100.0)).epsilon(1e-4));  // the spec's 100 kPa
-  CHECK(m.y.d0 == 0.0);  // a stress is read against zero
+  CHECK(m.y.d0 == 0.0);                                             // a stress is read against zero
 }
 
 TEST_CASE("plots of switched-off analyses are absent, not empty") {
@@ -261,8 +261,7 @@ TEST_CASE("plots of switched-off analyses are absent, not empty") {
   d.columns = nullptr;
   d.fabric = nullptr;
   for (const char* k : {"window_ratio_ds", "window_ratio_ps"}) d.curves["columns"].erase(k);
-  CHECK(names_of(list_plots(d)) == std::vector<std::string>{"stress_ratio",
-                                                            "vertical_displacement",
+  CHECK(names_of(list_plots(d)) == std::vector<std::string>{"stress_ratio", "vertical_displacement",
                                                             "normal_stress", "energy"});
   CHECK_FALSE(draw_plot(d, "field_e12_0"));
   CHECK_FALSE(draw_plot(d, "columns_0"));
@@ -313,6 +312,13 @@ TEST_CASE("a strain field colours its largest value with the top level, at its n
   REQUIRE(band.size() == 3);
   CHECK(band[2].x == doctest::Approx(m.x(4.0)).epsilon(1e-4));
   CHECK(band[2].y == doctest::Approx(m.y(0.5)).epsilon(1e-4));
+  // Its straight fit, y = -1 + x at 45 degrees, over the centre line's span x = 0..4 mm.
+  const std::vector<Point> fit = path_points(attribute(svg, "class=\"band-fit\"", "d"));
+  REQUIRE(fit.size() == 2);
+  CHECK(fit[0].x == doctest::Approx(m.x(0.0)).epsilon(1e-4));
+  CHECK(fit[0].y == doctest::Approx(m.y(-1.0)).epsilon(1e-4));
+  CHECK(fit[1].x == doctest::Approx(m.x(4.0)).epsilon(1e-4));
+  CHECK(fit[1].y == doctest::Approx(m.y(3.0)).epsilon(1e-4));
 }
 
 TEST_CASE("a rose sector reaches the radius of its bin's value, in both halves") {

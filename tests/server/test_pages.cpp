@@ -86,8 +86,8 @@ TEST_CASE("the pages open without the token, the API behind them still wants it"
   auto missing = c.Get("/pages/shell.html");  // the shell only under its page paths
   REQUIRE(missing);
   CHECK(missing->status == 404);
-  for (const char* path : {"/v1/jobs", "/v1/presets", "/v1/jobs/0123456789abcdef/plots",
-                           "/metrics", "/pagesx"}) {
+  for (const char* path :
+       {"/v1/jobs", "/v1/presets", "/v1/jobs/0123456789abcdef/plots", "/metrics", "/pagesx"}) {
     auto r = c.Get(path);
     REQUIRE(r);
     CHECK_MESSAGE(r->status == 401, path);

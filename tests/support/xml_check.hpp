@@ -15,7 +15,8 @@ inline bool valid_entity(std::string_view s, std::size_t amp) {
   const std::size_t semi = s.find(';', amp);
   if (semi == std::string_view::npos || semi - amp > 10) return false;
   const std::string_view name = s.substr(amp + 1, semi - amp - 1);
-  if (name == "amp" || name == "lt" || name == "gt" || name == "quot" || name == "apos") return true;
+  if (name == "amp" || name == "lt" || name == "gt" || name == "quot" || name == "apos")
+    return true;
   if (name.size() < 2 || name[0] != '#') return false;
   for (std::size_t k = 1; k < name.size(); ++k)
     if (std::isdigit(static_cast<unsigned char>(name[k])) == 0) return false;
