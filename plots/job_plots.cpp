@@ -197,8 +197,17 @@ std::string snapshot_title(const char* what, const json& snaps, std::size_t k) {
 
 JobDocuments documents_of_result(const json& r) {
   auto section = [&r](const char* key) { return r.value(key, json(nullptr)); };
-  return {section("spec"),  section("parameters"), section("curves"), section("fields"),
-          section("bands"), section("columns"),    section("fabric")};
+  return {section("spec"),  section("curves"),  section("fields"),
+          section("bands"), section("columns"), section("fabric")};
+}
+
+std::vector<std::string> sections_of_plot(const std::string& name) {
+  if (primary_column(name)) return {"curves"};
+  if (snapshot_index(name, "field_e12_") || snapshot_index(name, "field_volumetric_"))
+    return {"fields", "bands"};
+  if (snapshot_index(name, "columns_")) return {"columns"};
+  if (name.rfind("rose_", 0) == 0) return {"fabric"};
+  return {};
 }
 
 std::optional<PlotSet> plot_set_named(const std::string& name) {

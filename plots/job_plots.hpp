@@ -14,13 +14,12 @@ namespace shearbox::plots {
 
 // A job's documents; a section that was not computed is null.
 struct JobDocuments {
-  nlohmann::json spec;        // the normalised job spec (target normal stress), may be null
-  nlohmann::json parameters;  // physics.md §7 names
-  nlohmann::json curves;      // {"columns": {name: [..]}, "units": {...}}
-  nlohmann::json fields;      // strain-field snapshots
-  nlohmann::json bands;       // the /bands document (band centre line per snapshot)
-  nlohmann::json columns;     // marked-column snapshots
-  nlohmann::json fabric;      // contact fabric at peak: bins and fits (the rose diagrams)
+  nlohmann::json spec;     // the normalised job spec (target normal stress), may be null
+  nlohmann::json curves;   // {"columns": {name: [..]}, "units": {...}}
+  nlohmann::json fields;   // strain-field snapshots
+  nlohmann::json bands;    // the /bands document (band centre line per snapshot)
+  nlohmann::json columns;  // marked-column snapshots
+  nlohmann::json fabric;   // contact fabric at peak: bins and fits (the rose diagrams)
 };
 
 // The documents of a result.json (api/job_runner.hpp result_document): its keys are the sections.
@@ -35,6 +34,10 @@ struct PlotInfo {
   std::string name;   // the file or route name without ".svg", e.g. "field_e12_3"
   std::string title;  // what it shows, for lists and captions
 };
+
+// The result sections (the members above, by their stored names) that drawing plot `name` reads,
+// so a server loads only those; empty for a name that is no plot.
+std::vector<std::string> sections_of_plot(const std::string& name);
 
 // The plots this job has, in reading order.
 std::vector<PlotInfo> list_plots(const JobDocuments& docs, PlotSet set = PlotSet::all);

@@ -16,21 +16,22 @@ using Params = std::vector<std::string>;
 
 namespace {
 
-// The documents the plots are drawn from: the stored sections, and the normalised spec (the
-// target normal stress) from the job row.
-plots::JobDocuments job_documents(Store& store, const JobRow& row) {
-  auto section = [&](const char* name) {
-    const std::optional<std::string> text = store.result(row.id, name);
-    return text ? json::parse(*text, nullptr, false) : json(nullptr);
-  };
+// The documents the plots are drawn from: the stored sections named (a plot reads one or two:
+// the fields of a full-size job are megabytes, not worth parsing for a curve), and the
+// normalised spec (the target normal stress) from the job row.
+plots::JobDocuments job_documents(Store& store, const JobRow& row,
+                                  const std::vector<std::string>& sections) {
   plots::JobDocuments d;
   d.spec = json::parse(row.request_json, nullptr, false);
-  d.parameters = section("parameters");
-  d.curves = section("curves");
-  d.fields = section("fields");
-  d.bands = section("bands");
-  d.columns = section("columns");
-  d.fabric = section("fabric");
+  for (const std::string& name : sections) {
+    const std::optional<std::string> text = store.result(row.id, name);
+    const json doc = text ? json::parse(*text, nullptr, false) : json(nullptr);
+    if (name == "curves") d.curves = doc;
+    if (name == "fields") d.fields = doc;
+    if (name == "bands") d.bands = doc;
+    if (name == "columns") d.columns = doc;
+    if (name == "fabric") d.fabric = doc;
+  }
   return d;
 }
 
@@ -51,7 +52,9 @@ void Service::build_plot_routes() {
          const std::optional<JobRow> row = succeeded_job(res, id);
          if (!row) return;
          json list = json::array();
-         for (const plots::PlotInfo& info : plots::list_plots(job_documents(store, *row)))
+         const plots::JobDocuments docs =
+             job_documents(store, *row, {"curves", "fields", "columns", "fabric"});
+         for (const plots::PlotInfo& info : plots::list_plots(docs))
            list.push_back({{"name", info.name},
                            {"title", info.title},
                            {"link", "/v1/jobs/" + id + "/plots/" + info.name + ".svg"}});
@@ -70,8 +73,8 @@ void Service::build_plot_routes() {
          const std::string& id = p.at(0);
          const std::optional<JobRow> row = succeeded_job(res, id);
          if (!row) return;
-         const std::optional<std::string> svg =
-             plots::draw_plot(job_documents(store, *row), p.at(1));
+         const std::optional<std::string> svg = plots::draw_plot(
+             job_documents(store, *row, plots::sections_of_plot(p.at(1))), p.at(1));
          if (!svg)
            return send_problem(res, 404, "/problems/no-plot", "No such plot",
                                "job " + id + " has no plot '" + p.at(1) +

@@ -255,6 +255,26 @@ TEST_CASE("every plot of a job is well-formed and its axes cover its data") {
   CHECK(m.y.d0 == 0.0);                                             // a stress is read against zero
 }
 
+TEST_CASE("a plot drawn from only the sections it names is the same plot") {
+  const JobDocuments all = full_job();
+  for (const PlotInfo& p : list_plots(all)) {
+    CAPTURE(p.name);
+    JobDocuments some;
+    some.spec = all.spec;
+    const std::vector<std::string> sections = sections_of_plot(p.name);
+    CHECK_FALSE(sections.empty());
+    for (const std::string& s : sections) {
+      if (s == "curves") some.curves = all.curves;
+      if (s == "fields") some.fields = all.fields;
+      if (s == "bands") some.bands = all.bands;
+      if (s == "columns") some.columns = all.columns;
+      if (s == "fabric") some.fabric = all.fabric;
+    }
+    CHECK(draw_plot(some, p.name) == draw_plot(all, p.name));
+  }
+  CHECK(sections_of_plot("nothing").empty());
+}
+
 TEST_CASE("plots of switched-off analyses are absent, not empty") {
   JobDocuments d = full_job();
   d.fields = nullptr;
