@@ -526,8 +526,10 @@ TEST_CASE("the OpenAPI document lists exactly the routes that are served") {
       // A fresh job for each route that may change one, the finished one elsewhere.
       const bool changes = m != "get" && path.find("{id}") != std::string::npos;
       const std::string id = changes ? submit(c) : done;
-      for (const auto& [from, to] :
-           {std::pair<std::string, std::string>{"{id}", id}, {"{k}", "0"}, {"{name}", "D"}})
+      for (const auto& [from, to] : {std::pair<std::string, std::string>{"{id}", id},
+                                     {"{k}", "0"},
+                                     {"{name}", "D"},
+                                     {"{file}", "app.js"}})
         if (const auto pos = url.find(from); pos != std::string::npos)
           url.replace(pos, from.size(), to);
       httplib::Result r = m == "get"     ? c.Get(url)
@@ -557,7 +559,7 @@ TEST_CASE("the OpenAPI document lists exactly the routes that are served") {
   std::size_t routes = srv.service().routes().size();
   CHECK(served == static_cast<int>(routes));
   // Paths that are not in the document are not served.
-  for (const char* p : {"/", "/v1", "/v1/job",
+  for (const char* p : {"/index.html", "/jobs", "/pages", "/v1", "/v1/job",
                         "/v1/jobs/"
                         "0123456789abcdef/results",
                         "/v1/presets/D/spec", "/v2/jobs"})
