@@ -34,8 +34,9 @@ except ImportError:
 
 TOKEN = "pages-test-token"
 HOSTILE = '<script>window.__pwned = 1</script><img src=x onerror="window.__pwned = 2">'
-# Small and quick: about 350 disks, 1.5 mm of shearing (a few seconds of engine time).
-BOX = {"box_length": "16", "box_height": "11", "max_displacement": "1.5", "seed": "3"}
+# Small and quick: about 350 disks, 3 mm of shearing (2-3 s of engine time in Release, long
+# enough for the page to show it running).
+BOX = {"box_length": "16", "box_height": "11", "max_displacement": "3", "seed": "3"}
 
 
 def find_tool(*names):
@@ -174,16 +175,25 @@ def run(binary, shots):
         driver.find_element(By.ID, "submit").click()
         wait.until(ec.url_matches(r"/jobs/[0-9a-f]{16}$"))
         job_id = driver.current_url.rsplit("/", 1)[1]
-        saw = set()
+        saw, live = set(), []
         deadline = time.time() + 90
         while time.time() < deadline:
-            els = driver.find_elements(By.CSS_SELECTOR, "#status [data-status]")
-            status = els[0].get_attribute("data-status") if els else None
+            # Read in one script: the page replaces its status block on every poll, so an element
+            # found in one WebDriver call may be gone by the next.
+            status, shown = driver.execute_script(
+                "const s = document.querySelector('#status [data-status]');"
+                "const t = [...document.querySelectorAll('#stage, #progress, #eta')];"
+                "return [s ? s.dataset.status : null, t.map(e => e.textContent)];")
             saw.add(status)
+            if status in ("queued", "running"):
+                live.append(" / ".join(shown))
             if status in ("succeeded", "failed", "cancelled"):
                 break
             time.sleep(0.2)
         print("statuses seen on the job page:", sorted(s for s in saw if s))
+        print("live progress shown (stage / progress / time left):", sorted(set(live)))
+        check(live and all(len(t.split(" / ")) == 3 for t in live),
+              "while it ran, the page showed its stage, progress and time left")
         check(status == "succeeded", "the job page followed job %s to succeeded" % job_id)
         WebDriverWait(driver, 60).until(
             lambda d: d.execute_script("return document.body.dataset.ready") == "true")
