@@ -37,6 +37,31 @@ Extent level_range(const std::vector<double>& values) {
   return e;
 }
 
+struct BarBox {
+  double x, top, height;
+};
+
+// The colour bar: one box per level band, bottom to top, its edges labelled (the end ones with
+// <= and >= when values beyond them were folded in), the quantity along the right edge.
+void colour_bar(Svg& svg, const BarBox& box, const Ticks& levels, bool clipped_lo, bool clipped_hi,
+                const std::string& quantity) {
+  const int bands = std::max(1, static_cast<int>(levels.values.size()) - 1);
+  const double bw = 16.0, band_h = box.height / bands, bottom = box.top + box.height;
+  for (int b = 0; b < bands; ++b)
+    svg.rect(box.x, bottom - (b + 1) * band_h, bw, band_h,
+             "fill=\"" + viridis((b + 0.5) / bands) + "\"");
+  svg.rect(box.x, box.top, bw, box.height, "fill=\"none\" stroke=\"#000000\"");
+  const int every = bands > 10 ? 2 : 1;
+  for (int k = 0; k <= bands; k += every) {
+    std::string label = tick_label(levels.values[static_cast<std::size_t>(k)], levels.decimals);
+    if (k == 0 && clipped_lo) label = "\u2264 " + label;
+    if (k == bands && clipped_hi) label = "\u2265 " + label;
+    svg.text(box.x + bw + 5.0, bottom - k * band_h + 4.0, label, "font-size=\"11\"");
+  }
+  svg.text(box.x + bw + 74.0, box.top + box.height / 2.0, quantity, "font-size=\"12\"", "middle",
+           -90.0);
+}
+
 }  // namespace
 
 std::string draw_field(const FieldPlotSpec& spec) {
@@ -51,7 +76,7 @@ std::string draw_field(const FieldPlotSpec& spec) {
   const double y_lo = g.y0_mm - 0.5 * g.dy_mm, y_hi = g.y0_mm + (g.ny - 0.5) * g.dy_mm;
   const double mm = std::min((right - left) / (x_hi - x_lo), 380.0 / (y_hi - y_lo));
   const double map_w = (x_hi - x_lo) * mm, map_h = (y_hi - y_lo) * mm;
-  const double bottom = top + map_h, H = bottom + 56.0;
+  const double bottom = top + map_h, H = std::max(bottom, top + 120.0) + 56.0;
   const Scale sx{x_lo, x_hi, left, left + map_w}, sy{y_lo, y_hi, bottom, top};
   Svg svg(W, H, s.title);
   svg.text(W / 2.0, 22.0, s.title, "font-size=\"15\" font-weight=\"bold\"", "middle");
@@ -133,22 +158,8 @@ std::string draw_field(const FieldPlotSpec& spec) {
              "solid: its straight fit",
              "font-size=\"11\"");
 
-  // Colour bar: one box per level band, its edges labelled.
-  const double bx = right + 22.0, bw = 16.0;
-  const double bar_h = std::max(120.0, map_h), bt = top;
-  const double band_h = bar_h / bands;
-  for (int b = 0; b < bands; ++b)
-    svg.rect(bx, bt + bar_h - (b + 1) * band_h, bw, band_h,
-             "fill=\"" + viridis((b + 0.5) / bands) + "\"");
-  svg.rect(bx, bt, bw, bar_h, "fill=\"none\" stroke=\"#000000\"");
-  const int every = bands > 10 ? 2 : 1;
-  for (int k = 0; k <= bands; k += every) {
-    std::string label = tick_label(levels.values[static_cast<std::size_t>(k)], levels.decimals);
-    if (k == 0 && clipped_lo) label = "\u2264 " + label;
-    if (k == bands && clipped_hi) label = "\u2265 " + label;
-    svg.text(bx + bw + 5.0, bt + bar_h - k * band_h + 4.0, label, "font-size=\"11\"");
-  }
-  svg.text(W - 8.0, bt + bar_h / 2.0, s.quantity, "font-size=\"12\"", "middle", -90.0);
+  colour_bar(svg, {right + 22.0, top, std::max(120.0, map_h)}, levels, clipped_lo, clipped_hi,
+             s.quantity);
   return svg.finish();
 }
 
