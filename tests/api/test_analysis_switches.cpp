@@ -38,6 +38,21 @@ TEST_CASE("analyses off leave no outputs, on produce them, boundary results unch
   }
   CHECK(off->fields.is_null());
   CHECK(off->bands.is_null());
+  CHECK(off->fabric.is_null());
+  // The fabric at peak (the rose diagrams' data): 36 bins whose contact-normal density 2pi E_k
+  // averages to 1 (E integrates to 1 over the circle), at the record the peak_a* parameters
+  // describe.
+  REQUIRE(on->fabric.is_object());
+  const nlohmann::json& density = on->fabric["contact_density"];
+  REQUIRE(density.size() == 36);
+  CHECK(on->fabric["normal_force_N"].size() == 36);
+  CHECK(on->fabric["theta_deg"][0] == doctest::Approx(2.5));
+  double mean = 0.0;
+  for (const auto& v : density) mean += v.get<double>() / 36.0;
+  CHECK(mean == doctest::Approx(1.0).epsilon(1e-12));
+  CHECK(on->fabric["fit"]["a"] == on->parameters["peak_a"]);
+  CHECK(on->fabric["fit"]["a_n"] == on->parameters["peak_a_n"]);
+  CHECK(on->fabric["displacement_mm"] == on->parameters["window_peak_displacement_mm"]);
   REQUIRE(on->fields.is_array());
   CHECK(on->fields.size() == 2);
   CHECK(on->bands["snapshots"].size() == 2);
