@@ -17,6 +17,7 @@ import os
 import re
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -129,15 +130,25 @@ def run(binary, shots):
         return 77
     shutil.rmtree(shots, ignore_errors=True)  # no stale pictures of an earlier run
     os.makedirs(shots, exist_ok=True)
-    tmp = tempfile.mkdtemp(prefix="shearbox-pages-")
-    proc, port = start_server(binary, tmp)
-    base = "http://127.0.0.1:%d" % port
+    try:
+        socket.gethostbyname("localhost")
+    except OSError as e:
+        # Selenium reaches chromedriver at "localhost": say so rather than time out on it.
+        print("FAILED: 'localhost' does not resolve (%s); is /etc/hosts missing?" % e)
+        return 1
     opts = webdriver.ChromeOptions()
     opts.binary_location = chromium
     for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
               "--window-size=1200,900", "--force-device-scale-factor=1"):
         opts.add_argument(a)
     driver = webdriver.Chrome(service=Service(driver_bin), options=opts)
+    tmp = tempfile.mkdtemp(prefix="shearbox-pages-")
+    try:
+        proc, port = start_server(binary, tmp)
+    except Exception:
+        driver.quit()
+        raise
+    base = "http://127.0.0.1:%d" % port
     driver.set_script_timeout(30)
     wait = WebDriverWait(driver, 30)
     t0 = time.time()
