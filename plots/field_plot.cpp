@@ -141,12 +141,12 @@ std::string draw_field(const FieldPlotSpec& spec) {
   // Axes in mm.
   const Ticks tx = nice_ticks(x_lo, x_hi, 6), ty = nice_ticks(y_lo, y_hi, 4);
   for (const double v : tx.values) {
-    if (v < x_lo - 1e-9 || v > x_hi + 1e-9) continue;
+    if (v < x_lo - 0.01 * tx.step || v > x_hi + 0.01 * tx.step) continue;  // 0 at a cell edge
     svg.line(sx(v), bottom, sx(v), bottom + 5.0, "stroke=\"#000000\"");
     svg.text(sx(v), bottom + 18.0, tick_label(v, tx.decimals), "font-size=\"12\"", "middle");
   }
   for (const double v : ty.values) {
-    if (v < y_lo - 1e-9 || v > y_hi + 1e-9) continue;
+    if (v < y_lo - 0.01 * ty.step || v > y_hi + 0.01 * ty.step) continue;
     svg.line(left - 5.0, sy(v), left, sy(v), "stroke=\"#000000\"");
     svg.text(left - 8.0, sy(v) + 4.0, tick_label(v, ty.decimals), "font-size=\"12\"", "end");
   }
