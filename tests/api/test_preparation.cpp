@@ -49,7 +49,7 @@ TEST_CASE("the measured limits: ascending ratios, e_max above e_min, interpolate
 }
 
 TEST_CASE(
-    "the spec: relative_density in range, not with the frictions it sets; stored, it parses to "
+    "the spec: relative_density in range, not with the frictions it sets, and stored it parses to "
     "itself") {
   CHECK(parse_job_spec(small_d({{"relative_density", 70}})).specimen.relative_density == 70.0);
   CHECK_FALSE(parse_job_spec(small_d({})).specimen.relative_density);

@@ -8,7 +8,7 @@
 using namespace shearbox;
 using namespace shearbox::test;
 
-TEST_CASE("a succeeded job lists its plots and serves each as SVG; others are 404 or 409") {
+TEST_CASE("a succeeded job lists its plots and serves each as SVG, others are 404 or 409") {
   TempDir dir;
   ScriptedEngine engine;
   TestServer srv(dir.file("jobs.db"), scripted(engine));
