@@ -87,7 +87,8 @@ add_subdirectory(analysis)
 add_subdirectory(api)
 add_subdirectory(server)
 
-add_executable(shearbox cli/main.cpp cli/run_command.cpp cli/serve_command.cpp)
+add_executable(shearbox cli/main.cpp cli/cli_common.cpp cli/run_command.cpp cli/series_command.cpp
+               cli/export_command.cpp cli/serve_command.cpp)
 target_link_libraries(shearbox PRIVATE shearbox_api shearbox_server shearbox_flags)
 target_compile_definitions(shearbox PRIVATE SHEARBOX_VERSION="${PROJECT_VERSION}")
 shearbox_unity(shearbox)

@@ -2,6 +2,7 @@ add_library(shearbox_analysis STATIC
   bands.cpp
   boundary.cpp
   dilatancy.cpp
+  envelope.cpp
   fabric.cpp
   relative_density.cpp
   strain_grid.cpp

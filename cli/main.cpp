@@ -1,10 +1,12 @@
-// shearbox: one executable, subcommands: `run` (a direct shear test from the command line) and
-// `serve` (the HTTP service).
+// shearbox: one executable, subcommands: `run` (a direct shear test from the command line),
+// `series` (a test series and its envelope), `export` (AGS4) and `serve` (the HTTP service).
 #include <cstdio>
 #include <cstring>
 #include <string_view>
 
+#include "export_command.hpp"
 #include "run_command.hpp"
+#include "series_command.hpp"
 #include "serve_command.hpp"
 
 namespace {
@@ -17,6 +19,8 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  run         run one direct shear test (shearbox run --help)\n"
+    "  series      run a test series and fit its failure envelope (shearbox series --help)\n"
+    "  export      write a job's or a series' results as AGS4 (shearbox export --help)\n"
     "  serve       run the HTTP service (shearbox serve --help)\n"
     "  version     print the version\n"
     "  help        print this text\n";
@@ -30,6 +34,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "run") return shearbox::run_command(argc - 1, argv + 1);
+  if (cmd == "series") return shearbox::series_command(argc - 1, argv + 1);
+  if (cmd == "export") return shearbox::export_command(argc - 1, argv + 1);
   if (cmd == "serve") return shearbox::serve_command(argc - 1, argv + 1);
   if (cmd == "version" || cmd == "--version") {
     std::puts("shearbox " SHEARBOX_VERSION);

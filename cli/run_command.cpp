@@ -15,6 +15,7 @@
 #include "api/job_runner.hpp"
 #include "api/job_spec.hpp"
 #include "api/specimen_store.hpp"
+#include "cli_common.hpp"
 
 namespace shearbox {
 
@@ -34,15 +35,6 @@ constexpr const char* kRunUsage =
     "Default DIR: shearbox-result. Exit status: 0 done, 2 invalid spec, 1 run failed,\n"
     "130 interrupted (Ctrl-C cancels the run).\n";
 
-std::atomic<bool> g_cancel{false};
-extern "C" void on_sigint(int) { g_cancel.store(true); }
-
-// RFC 9457 problem details, printed on stderr.
-int problem(int exit_code, const json& doc) {
-  std::cerr << doc.dump(2) << "\n";
-  return exit_code;
-}
-
 // The critical phi_ds for the one-line summary; an end-of-test value says so, as the result does.
 std::string critical_text(const json& p) {
   const json phi = p.value("critical_phi_ds_deg", json(nullptr));
@@ -52,13 +44,6 @@ std::string critical_text(const json& p) {
   std::snprintf(text, sizeof text, "%.1f deg%s", phi.get<double>(),
                 end_of_test ? " (end of test)" : "");
   return text;
-}
-
-int usage_problem(const std::string& detail) {
-  return problem(2, {{"type", "/problems/usage"},
-                     {"title", "Invalid command line"},
-                     {"status", 400},
-                     {"detail", detail + "\n" + kRunUsage}});
 }
 
 class ProgressBar {
@@ -94,10 +79,9 @@ class ProgressBar {
 }  // namespace
 
 int run_command(int argc, char** argv) {
-  json request = json::object();
   std::string out_dir = "shearbox-result";
-  std::vector<std::pair<std::string, std::string>> sets;
-  std::string preset, spec_file, cache_dir;
+  SpecOptions options;
+  std::string cache_dir;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto value = [&]() -> std::string {
@@ -108,69 +92,25 @@ int run_command(int argc, char** argv) {
       if (a == "--help" || a == "-h") {
         std::fputs(kRunUsage, stdout);
         return 0;
-      } else if (a == "--preset") {
-        preset = value();
-      } else if (a == "--spec") {
-        spec_file = value();
+      } else if (options.take(a, value)) {
       } else if (a == "--out") {
         out_dir = value();
       } else if (a == "--specimen-cache") {
         cache_dir = value();
-      } else if (a == "--set") {
-        const std::string s = value();
-        const auto eq = s.find('=');
-        if (eq == std::string::npos || eq == 0)
-          return usage_problem("--set expects path=value, got '" + s + "'");
-        sets.emplace_back(s.substr(0, eq), s.substr(eq + 1));
       } else {
-        return usage_problem("unknown option '" + a + "'");
+        return usage_problem("unknown option '" + a + "'", kRunUsage);
       }
     } catch (const std::invalid_argument& e) {
-      return usage_problem(e.what());
+      return usage_problem(e.what(), kRunUsage);
     }
   }
-  if (!spec_file.empty()) {
-    std::ifstream in(spec_file);
-    if (!in) return usage_problem("cannot read --spec file '" + spec_file + "'");
-    try {
-      request = json::parse(in);
-    } catch (const json::parse_error& e) {
-      return problem(2, {{"type", "/problems/malformed-json"},
-                         {"title", "The spec file is not valid JSON"},
-                         {"status", 400},
-                         {"detail", e.what()}});
-    }
-  }
-  if (!preset.empty()) request["preset"] = preset;
-  for (const auto& [path, text] : sets) {
-    std::string pointer = "/" + path;
-    for (char& c : pointer)
-      if (c == '.') c = '/';
-    json v;
-    try {
-      v = json::parse(text);
-    } catch (const json::parse_error&) {
-      v = text;  // a bare word is a string
-    }
-    try {
-      request[json::json_pointer(pointer)] = v;
-    } catch (const json::exception& e) {
-      return usage_problem("--set " + path + ": " + e.what());
-    }
-  }
-
   JobSpec spec;
   try {
-    spec = parse_job_spec(request);
+    spec = parse_job_spec(build_request(options));
+  } catch (const std::invalid_argument& e) {
+    return usage_problem(e.what(), kRunUsage);
   } catch (const SpecError& e) {
-    json errors = json::array();
-    for (const FieldError& f : e.errors())
-      errors.push_back({{"pointer", f.pointer}, {"detail", f.message}});
-    return problem(2, {{"type", "/problems/invalid-spec"},
-                       {"title", "The job spec is invalid"},
-                       {"status", 422},
-                       {"detail", "nothing was run"},
-                       {"errors", errors}});
+    return spec_problem(e);
   }
 
   std::unique_ptr<DirectorySpecimenCache> cache;
@@ -178,35 +118,30 @@ int run_command(int argc, char** argv) {
     try {
       cache = std::make_unique<DirectorySpecimenCache>(cache_dir, 64);
     } catch (const std::filesystem::filesystem_error& e) {
-      return usage_problem(std::string("--specimen-cache: ") + e.what());
+      return usage_problem(std::string("--specimen-cache: ") + e.what(), kRunUsage);
     }
   }
-  std::signal(SIGINT, on_sigint);
+  cancel_on_sigint();
   ProgressBar bar;
   RunControl control;
-  control.cancel = &g_cancel;
+  control.cancel = &interrupt_flag();
   control.max_particle_steps = JobLimits{}.run_budget();  // the limits parse_job_spec checked
   control.on_progress = [&](const Progress& p) { bar(p); };
   std::optional<JobOutput> output;
   try {
     output = run_job(spec, control, 0, cache.get());
   } catch (const JobFailed& e) {
-    return problem(1, e.problem());
+    return print_problem(1, e.problem());
   }
   if (!output) {
     std::fputs("\ncancelled\n", stderr);
     return 130;
   }
-  std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  std::ofstream(out_dir + "/result.json") << result_document(spec, *output).dump(2) << "\n";
-  std::ofstream csv(out_dir + "/curves.csv");
-  csv << output->curves_csv;
-  if (!csv)
-    return problem(1, {{"type", "/problems/io"},
-                       {"title", "Cannot write results"},
-                       {"status", 500},
-                       {"detail", "writing " + out_dir + "/curves.csv"}});
+  if (!write_job_files(out_dir, spec, *output))
+    return print_problem(1, {{"type", "/problems/io"},
+                             {"title", "Cannot write results"},
+                             {"status", 500},
+                             {"detail", "writing " + out_dir + "/result.json and curves.csv"}});
   const json& p = output->parameters;
   std::printf(
       "peak phi_ds %.1f deg at %.2f mm, critical phi_ds %s, peak psi %.1f deg; "

@@ -16,15 +16,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// The stages in run order; their index is what RunEta and the live document count in.
-constexpr const char* kStages[] = {"generating", "consolidating", "shearing", "analysing"};
-
-int stage_index(std::string_view stage) {
-  for (int k = 0; k < 4; ++k)
-    if (stage == kStages[k]) return k;
-  return -1;
-}
-
 // The key parameters of a succeeded job, shown in its status document.
 json summary_of(const json& parameters) {
   json s = json::object();

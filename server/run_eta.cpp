@@ -4,6 +4,13 @@
 
 namespace shearbox::server {
 
+int stage_index(std::string_view stage) {
+  constexpr std::string_view kStages[] = {"generating", "consolidating", "shearing", "analysing"};
+  for (int k = 0; k < 4; ++k)
+    if (stage == kStages[k]) return k;
+  return -1;
+}
+
 namespace {
 
 constexpr int kShearing = 2;

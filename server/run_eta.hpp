@@ -5,8 +5,13 @@
 
 #include <cstdint>
 #include <optional>
+#include <string_view>
 
 namespace shearbox::server {
+
+// The stages in run order (generating, consolidating, shearing, analysing) as indices 0-3;
+// -1 for any other name.
+int stage_index(std::string_view stage);
 
 // Stage indices as the job manager numbers them: generating, consolidating, shearing, analysing.
 class RunEta {

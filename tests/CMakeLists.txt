@@ -39,7 +39,8 @@ shearbox_test(analysis_tests
   analysis/test_dilatancy.cpp
   analysis/test_fabric.cpp
   analysis/test_bands.cpp
-  analysis/test_boundary.cpp)
+  analysis/test_boundary.cpp
+  analysis/test_envelope.cpp)
 # The scene cases share one simulated test run, so ctest runs this binary whole (one process)
 # instead of one process per case, which would repeat the run for each.
 add_executable(scene_tests scene/test_direct_shear.cpp)

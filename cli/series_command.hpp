@@ -1,0 +1,5 @@
+#pragma once
+
+namespace shearbox {
+int series_command(int argc, char** argv);
+}
