@@ -11,8 +11,9 @@ add_custom_command(
   VERBATIM)
 
 add_library(shearbox_server STATIC
-  sqlite.cpp migrations.cpp store.cpp text.cpp metrics.cpp job_manager.cpp run_eta.cpp documents.cpp
-  service.cpp routes.cpp openapi.cpp ${_embedded})
+  sqlite.cpp migrations.cpp store.cpp series_store.cpp text.cpp metrics.cpp job_manager.cpp run_eta.cpp documents.cpp
+  service.cpp route_helpers.cpp routes.cpp series_document.cpp series_routes.cpp export_routes.cpp
+  openapi.cpp ${_embedded})
 target_include_directories(shearbox_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shearbox_server
   PUBLIC shearbox_api PkgConfig::HTTPLIB SQLite::SQLite3 spdlog::spdlog Threads::Threads

@@ -80,7 +80,9 @@ json status_document(const JobRow& row, const std::optional<LiveJob>& live, bool
   if (with_request) doc["request"] = json::parse(row.request_json, nullptr, false);
   doc["error"] = parse_or_null(row.error_json);
   doc["summary"] = parse_or_null(row.summary_json);
+  doc["series_id"] = or_null(row.series_id);
   json links = {{"self", self}};
+  if (row.series_id) links["series"] = "/v1/series/" + *row.series_id;
   if (!is_terminal(row.status)) links["cancel"] = self + "/cancel";
   if (row.status == "succeeded") {
     links["curves"] = self + "/curves";
@@ -89,6 +91,7 @@ json status_document(const JobRow& row, const std::optional<LiveJob>& live, bool
     links["bands"] = self + "/bands";
     links["fields"] = self + "/fields";
     links["columns"] = self + "/columns";
+    links["export_ags4"] = self + "/export?format=ags4";
   }
   doc["links"] = links;
   return doc;

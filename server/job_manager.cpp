@@ -90,6 +90,48 @@ JobManager::SubmitResult JobManager::submit(JobRow& row) {
   return SubmitResult::created;
 }
 
+JobManager::SubmitResult JobManager::submit_series(SeriesRow& series, std::vector<JobRow>& jobs) {
+  std::lock_guard admission(admission_);
+  if (series.idempotency_key) {
+    if (std::optional<SeriesRow> old =
+            store_.find_series_by_idempotency_key(*series.idempotency_key)) {
+      const bool same =
+          old->body_hash == series.body_hash && old->request_json == series.request_json;
+      series = *old;
+      jobs = store_.series_jobs(series.id);
+      return same ? SubmitResult::replayed : SubmitResult::conflict;
+    }
+  }
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) return SubmitResult::stopping;
+    if (queue_.size() + jobs.size() > config_.queue_limit) return SubmitResult::full;
+  }
+  store_.insert_series(series, jobs);  // committed, all jobs with it, before the 201
+  {
+    std::lock_guard lock(mutex_);
+    for (const JobRow& j : jobs) {
+      queue_.push_back(j.id);
+      live_[j.id].status = "queued";
+    }
+  }
+  work_cv_.notify_all();
+  spdlog::info("series series_id={} transition=submitted->queued jobs={} preset={} label=\"{}\"",
+               series.id, jobs.size(), series.preset.value_or("-"), series.label);
+  return SubmitResult::created;
+}
+
+void JobManager::cancel_rest_of_series(const std::string& failed_id) {
+  const std::optional<JobRow> row = store_.get(failed_id);
+  if (!row || row->status != "failed" || !row->series_id) return;
+  for (const JobRow& other : store_.series_jobs(*row->series_id))
+    if (other.id != failed_id && (other.status == "queued" || other.status == "running")) {
+      cancel(other.id);
+      spdlog::info("job job_id={} cancel_reason=series_job_failed failed_job_id={}", other.id,
+                   failed_id);
+    }
+}
+
 JobManager::CancelResult JobManager::cancel(const std::string& id) {
   std::unique_lock lock(mutex_);
   const auto it = live_.find(id);
@@ -135,6 +177,21 @@ void JobManager::wait_for_change(const std::string& id, const std::string& statu
   });
 }
 
+void JobManager::wait_for_any_change(
+    const std::map<std::string, std::pair<std::string, std::string>>& seen,
+    Clock::time_point deadline) const {
+  std::unique_lock lock(mutex_);
+  changed_cv_.wait_until(lock, deadline, [&] {
+    if (stopping_) return true;
+    for (const auto& [id, state] : seen) {
+      const auto it = live_.find(id);
+      if (it == live_.end() || it->second.status != state.first || it->second.stage != state.second)
+        return true;
+    }
+    return false;
+  });
+}
+
 std::size_t JobManager::queue_depth() const {
   std::lock_guard lock(mutex_);
   return queue_.size();
@@ -177,6 +234,7 @@ void JobManager::work() {
     changed_cv_.notify_all();
     try {
       run_one(id, cancel, ticket);
+      cancel_rest_of_series(id);
     } catch (const std::exception& e) {
       // Only the database can throw here (a disk error); the job stays as the database has it
       // and a restart finds it.

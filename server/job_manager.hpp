@@ -78,6 +78,10 @@ class JobManager {
   // the row is committed to the database, then queued; `stopping` once shutdown has begun. `row` is
   // updated to the stored job.
   SubmitResult submit(JobRow& row);
+  // The same for a series: its Idempotency-Key (series' own key space), room in the queue for
+  // every job, then the series and all its jobs in one transaction, then queued in order.
+  // `series` and `jobs` are updated to the stored ones on a replay.
+  SubmitResult submit_series(SeriesRow& series, std::vector<JobRow>& jobs);
 
   enum class CancelResult { cancelled, cancelling, finished, not_found };
   // A queued job is cancelled at once; a running one is flagged and stops within the engine's
@@ -93,6 +97,10 @@ class JobManager {
   void wait_for_change(const std::string& id, const std::string& status, const std::string& stage,
                        std::chrono::steady_clock::time_point deadline) const;
 
+  // The same for several jobs: returns once one of them differs from its given (status, stage).
+  void wait_for_any_change(const std::map<std::string, std::pair<std::string, std::string>>& seen,
+                           std::chrono::steady_clock::time_point deadline) const;
+
   std::size_t queue_depth() const;
   std::size_t queue_limit() const { return config_.queue_limit; }
   int running() const;
@@ -104,6 +112,9 @@ class JobManager {
 
  private:
   void work();
+  // After a job of a series has failed: the series cannot give an envelope, so its other
+  // queued or running jobs are cancelled (docs/SERVICE.md "Series").
+  void cancel_rest_of_series(const std::string& failed_id);
   void run_one(const std::string& id, const std::shared_ptr<std::atomic<bool>>& cancel,
                std::uint64_t ticket);
   // Waits for the ticket's turn and `cores` free cores (false if the manager stops first), takes

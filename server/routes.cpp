@@ -13,6 +13,7 @@
 #include "api/job_spec.hpp"
 #include "server/documents.hpp"
 #include "server/migrations.hpp"
+#include "server/route_helpers.hpp"
 #include "server/service.hpp"
 #include "server/text.hpp"
 
@@ -30,64 +31,12 @@ void job_not_found(Response& res, const std::string& id) {
                "there is no job '" + id + "' (job ids are 16 lower-case hex digits)");
 }
 
-// An integer query parameter in [lo, hi]; writes a 400 problem and returns nothing otherwise.
-std::optional<int> int_param(const Request& req, Response& res, const char* name, int fallback,
-                             int lo, int hi) {
-  if (!req.has_param(name)) return fallback;
-  const std::string v = req.get_param_value(name);
-  int n = 0;
-  const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
-  if (ec != std::errc() || p != v.data() + v.size() || n < lo || n > hi) {
-    json doc = problem(400, "/problems/invalid-query", "Invalid query parameter",
-                       std::string(name) + " must be an integer in [" + std::to_string(lo) + ", " +
-                           std::to_string(hi) + "], got '" + v + "'");
-    doc["errors"] = json::array({{{"parameter", name}, {"detail", doc["detail"]}}});
-    send_problem(res, doc);
-    return std::nullopt;
-  }
-  return n;
-}
-
-void invalid_query(Response& res, const std::string& name, const std::string& detail) {
-  json doc = problem(400, "/problems/invalid-query", "Invalid query parameter", detail);
-  doc["errors"] = json::array({{{"parameter", name}, {"detail", detail}}});
-  send_problem(res, doc);
-}
-
-std::string percent_encode(const std::string& s) {
-  std::string out;
-  for (const unsigned char c : s) {
-    if (std::isalnum(c) != 0 || c == '-' || c == '_' || c == '.' || c == '~') {
-      out += static_cast<char>(c);
-    } else {
-      out += '%';
-      out += "0123456789ABCDEF"[c >> 4];
-      out += "0123456789ABCDEF"[c & 15];
-    }
-  }
-  return out;
-}
-
-std::string etag_of(const std::string& body) {
-  std::string tag = "\"";  // built by appending: GCC 12 warns falsely on "x" + std::string&&
-  tag += fnv1a_hex(body);
-  tag += '"';
-  return tag;
-}
-
 // The column names of the curves in their CSV order (the stored CSV's header row).
 std::vector<std::string> csv_header(const std::string& csv) {
   std::vector<std::string> names;
   std::istringstream in(csv.substr(0, csv.find('\n')));
   for (std::string name; std::getline(in, name, ',');) names.push_back(name);
   return names;
-}
-
-bool wants_csv(const Request& req) {
-  if (req.has_param("format")) return req.get_param_value("format") == "csv";
-  const std::string accept = req.get_header_value("Accept");
-  return accept.find("text/csv") != std::string::npos &&
-         accept.find("application/json") == std::string::npos;
 }
 
 }  // namespace
@@ -140,44 +89,16 @@ void Service::build_routes() {
        {201, 200, 400, 409, 411, 413, 422, 429, 503},
        true,
        [&store, &jobs, &cfg](const Request& req, Response& res, const Params&) {
-         json body;
-         try {
-           if (req.body.empty()) throw std::invalid_argument("the request body is empty");
-           body = json::parse(req.body);
-         } catch (const std::exception& e) {
-           send_problem(res, 400, "/problems/malformed-json", "The body is not valid JSON",
-                        std::string(e.what()) +
-                            "; send the job spec as a JSON object with "
-                            "'Content-Type: application/json'");
-           return;
-         }
+         const std::optional<json> body = json_body(req, res, "job spec");
+         if (!body) return;
          JobSpec spec;
          try {
-           spec = parse_job_spec(body, cfg.jobs.limits);
+           spec = parse_job_spec(*body, cfg.jobs.limits);
          } catch (const SpecError& e) {
-           json errors = json::array();
-           for (const FieldError& f : e.errors())
-             errors.push_back({{"pointer", f.pointer}, {"detail", f.message}});
-           json doc = problem(422, "/problems/invalid-spec", "The job spec is invalid",
-                              "nothing was stored or run; each entry of errors names a field "
-                              "as a JSON pointer into the request");
-           doc["errors"] = errors;
-           send_problem(res, doc);
-           return;
+           return send_spec_errors(res, e, "job spec");
          }
          JobRow row;
-         if (req.has_header("Idempotency-Key")) {
-           const std::string key = req.get_header_value("Idempotency-Key");
-           const bool ok =
-               !key.empty() && key.size() <= 255 &&
-               std::all_of(key.begin(), key.end(), [](char c) { return c > 0x20 && c < 0x7f; });
-           if (!ok) {
-             send_problem(res, 400, "/problems/invalid-idempotency-key", "Invalid Idempotency-Key",
-                          "the key must be 1 to 255 visible ASCII characters");
-             return;
-           }
-           row.idempotency_key = key;
-         }
+         if (!read_idempotency_key(req, res, row.idempotency_key)) return;
          const std::string now = now_rfc3339();
          row.id = new_job_id();
          row.status = "queued";
@@ -213,17 +134,8 @@ void Service::build_routes() {
              return;
            }
            case JobManager::SubmitResult::full:
-             res.set_header("Retry-After", std::to_string(cfg.retry_after_s));
-             send_problem(res, 429, "/problems/queue-full", "The job queue is full",
-                          std::to_string(jobs.queue_limit()) +
-                              " jobs are waiting already (the --queue-limit); nothing was "
-                              "stored, retry later");
-             return;
            case JobManager::SubmitResult::stopping:
-             res.set_header("Retry-After", std::to_string(cfg.retry_after_s));
-             send_problem(res, 503, "/problems/shutting-down", "The server is shutting down",
-                          "nothing was stored; retry once it is back");
-             return;
+             return send_refusal(res, outcome, jobs.queue_limit(), cfg.retry_after_s, "a job");
          }
        }});
 
@@ -242,39 +154,9 @@ void Service::build_routes() {
        {200, 400},
        false,
        [&store, &jobs](const Request& req, Response& res, const Params&) {
-         HistoryQuery q;
-         const std::optional<int> limit = int_param(req, res, "limit", 50, 1, 200);
-         if (!limit) return;
-         q.limit = *limit;
-         if (req.has_param("status")) {
-           const std::string s = req.get_param_value("status");
-           if (!is_terminal(s) && s != "queued" && s != "running")
-             return invalid_query(res, "status",
-                                  "status must be queued, running, succeeded, failed or "
-                                  "cancelled, got '" +
-                                      s + "'");
-           q.status = s;
-         }
-         if (req.has_param("preset")) q.preset = req.get_param_value("preset");
-         if (req.has_param("label")) q.label = req.get_param_value("label");
-         for (const char* name : {"created_after", "created_before"}) {
-           if (!req.has_param(name)) continue;
-           const std::optional<std::string> t = normalise_rfc3339(req.get_param_value(name));
-           if (!t)
-             return invalid_query(res, name,
-                                  std::string(name) +
-                                      " must be an RFC 3339 date-time such as "
-                                      "2026-01-31T12:00:00Z");
-           (std::string_view(name) == "created_after" ? q.created_after : q.created_before) = t;
-         }
-         if (req.has_param("cursor")) {
-           const std::optional<std::int64_t> seq = decode_cursor(req.get_param_value("cursor"));
-           if (!seq)
-             return invalid_query(res, "cursor",
-                                  "the cursor is not one this server gave out (use next_cursor "
-                                  "unchanged)");
-           q.before_seq = seq;
-         }
+         const std::optional<HistoryQuery> query = history_query(req, res);
+         if (!query) return;
+         const HistoryQuery& q = *query;
          const std::map<std::string, LiveJob> live = jobs.live_all();  // before the rows, as above
          std::vector<JobRow> rows = store.history(q);
          const bool more = rows.size() > static_cast<std::size_t>(q.limit);
@@ -285,15 +167,8 @@ void Service::build_routes() {
            items.push_back(status_document(
                r, it == live.end() ? std::nullopt : std::optional<LiveJob>(it->second), false));
          }
-         json body = {{"jobs", items}, {"next_cursor", nullptr}};
-         if (more) {
-           const std::string cursor = encode_cursor(rows.back().seq);
-           body["next_cursor"] = cursor;
-           std::string next;
-           for (const auto& [k, v] : req.params)
-             if (k != "cursor") next += percent_encode(k) + "=" + percent_encode(v) + "&";
-           body["links"] = {{"next", "/v1/jobs?" + next + "cursor=" + cursor}};
-         }
+         json body = {{"jobs", items}};
+         set_next_page(body, req, "/v1/jobs", more, rows.empty() ? 0 : rows.back().seq);
          send_json(res, 200, body);
        }});
 
@@ -316,8 +191,6 @@ void Service::build_routes() {
          std::optional<JobRow> row = store.get(id);
          if (!row) return job_not_found(res, id);
          std::string body = status_document(*row, live).dump(2) + "\n";
-         std::string etag = etag_of(body);
-         const std::string if_none_match = req.get_header_value("If-None-Match");
          // wait_s holds the request until the status or stage differs from what it is now (not
          // on every progress tick, which changes the ETag many times a second).
          if (*wait > 0 && live && !is_terminal(row->status)) {
@@ -332,18 +205,10 @@ void Service::build_routes() {
                return job_not_found(res, id);
              }
              body = status_document(*row, live).dump(2) + "\n";
-             etag = etag_of(body);
            }
            --*long_polls_;
          }
-         res.set_header("ETag", etag);
-         res.set_header("Cache-Control", "no-cache");
-         if (!if_none_match.empty() && if_none_match == etag) {
-           res.status = 304;
-           return;
-         }
-         res.status = 200;
-         res.set_content(body, "application/json");
+         send_tagged(req, res, body);
        }});
 
   routes_.push_back({"POST",
@@ -379,30 +244,36 @@ void Service::build_routes() {
                        }
                      }});
 
-  routes_.push_back({"DELETE",
-                     "/v1/jobs/{id}",
-                     "deleteJob",
-                     "Delete a finished job and its results (204); 409 while queued or running",
-                     {},
-                     {204, 404, 409},
-                     false,
-                     [&store](const Request&, Response& res, const Params& p) {
-                       const std::string& id = p.at(0);
-                       if (!is_job_id(id)) return job_not_found(res, id);
-                       switch (store.remove(id)) {
-                         case Store::DeleteResult::deleted:
-                           res.status = 204;
-                           spdlog::info("job job_id={} transition=deleted", id);
-                           return;
-                         case Store::DeleteResult::not_found:
-                           return job_not_found(res, id);
-                         case Store::DeleteResult::not_finished:
-                           return send_problem(res, 409, "/problems/not-finished",
-                                               "The job has not finished",
-                                               "cancel job " + id + " first (POST /v1/jobs/" + id +
-                                                   "/cancel), then delete it");
-                       }
-                     }});
+  routes_.push_back(
+      {"DELETE",
+       "/v1/jobs/{id}",
+       "deleteJob",
+       "Delete a finished job and its results (204); 409 while queued or running",
+       {},
+       {204, 404, 409},
+       false,
+       [&store](const Request&, Response& res, const Params& p) {
+         const std::string& id = p.at(0);
+         if (!is_job_id(id)) return job_not_found(res, id);
+         switch (store.remove(id)) {
+           case Store::DeleteResult::deleted:
+             res.status = 204;
+             spdlog::info("job job_id={} transition=deleted", id);
+             return;
+           case Store::DeleteResult::not_found:
+             return job_not_found(res, id);
+           case Store::DeleteResult::in_series:
+             return send_problem(res, 409, "/problems/in-series", "The job belongs to a series",
+                                 "job " + id +
+                                     " is one specimen of a series; delete the "
+                                     "series (DELETE /v1/series/{id}) to delete "
+                                     "its jobs");
+           case Store::DeleteResult::not_finished:
+             return send_problem(
+                 res, 409, "/problems/not-finished", "The job has not finished",
+                 "cancel job " + id + " first (POST /v1/jobs/" + id + "/cancel), then delete it");
+         }
+       }});
 
   routes_.push_back(
       {"GET",
@@ -661,6 +532,9 @@ void Service::build_routes() {
        {200},
        false,
        [this](const Request&, Response& res, const Params&) { send_json(res, 200, openapi()); }});
+
+  build_series_routes();
+  build_export_routes();
 }
 
 }  // namespace shearbox::server

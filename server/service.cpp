@@ -137,7 +137,7 @@ void Service::install() {
     }
     if (!may_have_body) return HR::Unhandled;
     if (!req.has_header("Content-Length")) {
-      if (req.method == "POST" && req.path == "/v1/jobs") {
+      if (req.method == "POST" && (req.path == "/v1/jobs" || req.path == "/v1/series")) {
         res.set_header("Connection", "close");
         send_problem(res, 411, "/problems/length-required", "Length required",
                      "the job spec must be sent with a Content-Length header");

@@ -81,6 +81,8 @@ class Service {
 
  private:
   void build_routes();
+  void build_series_routes();  // series_routes.cpp
+  void build_export_routes();  // export_routes.cpp
   void install();
   std::string route_label(const std::string& path) const;
 

@@ -3,17 +3,18 @@
 #include <algorithm>
 
 #include "server/migrations.hpp"
+#include "server/store_rows.hpp"
 
 namespace shearbox::server {
 
-namespace {
+namespace detail {
 
 constexpr const char* kJobColumns =
     "seq, id, status, preset, label, request_json, idempotency_key, body_hash, attempt, stage, "
     "fraction, displacement_mm, eta_s, created, started, finished, updated, error_json, "
-    "summary_json";
+    "summary_json, series_id";
 
-JobRow read_row(const Statement& s) {
+JobRow read_job_row(const Statement& s) {
   JobRow r;
   r.seq = s.integer(0);
   r.id = s.text(1);
@@ -34,6 +35,7 @@ JobRow read_row(const Statement& s) {
   r.updated = s.text(16);
   r.error_json = s.text_or_null(17);
   r.summary_json = s.text_or_null(18);
+  r.series_id = s.text_or_null(19);
   return r;
 }
 
@@ -41,7 +43,11 @@ std::string select_jobs(const char* tail) {
   return std::string("SELECT ") + kJobColumns + " FROM jobs " + tail;
 }
 
-}  // namespace
+}  // namespace detail
+
+using detail::insert_job;
+using detail::read_job_row;
+using detail::select_jobs;
 
 // A reader connection borrowed from the pool for the length of one query function.
 class Store::Lease {
@@ -94,11 +100,15 @@ Store::Lease Store::lease() {
 void Store::insert(const JobRow& r) {
   std::lock_guard lock(write_mutex_);
   Transaction tx(*writer_);
-  writer_
-      ->prepare(
-          "INSERT INTO jobs (id, status, preset, label, request_json, idempotency_key, "
-          "body_hash, attempt, created, updated) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, "
-          "?10)")
+  insert_job(*writer_, r);
+  tx.commit();
+}
+
+void detail::insert_job(Connection& db, const JobRow& r) {
+  db.prepare(
+        "INSERT INTO jobs (id, status, preset, label, request_json, idempotency_key, "
+        "body_hash, attempt, created, updated, series_id) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
+        "?8, ?9, ?10, ?11)")
       .bind(1, r.id)
       .bind(2, r.status)
       .bind(3, r.preset)
@@ -109,8 +119,8 @@ void Store::insert(const JobRow& r) {
       .bind(8, r.attempt)
       .bind(9, r.created)
       .bind(10, r.updated)
+      .bind(11, r.series_id)
       .run();
-  tx.commit();
 }
 
 bool Store::mark_running(const std::string& id, const std::string& now) {
@@ -168,6 +178,7 @@ void Store::finish_succeeded(const std::string& id, const std::string& summary_j
       .bind(2, now)
       .bind(3, summary_json)
       .run();
+  store_envelope_if_complete(id);
   tx.commit();
 }
 
@@ -235,13 +246,17 @@ std::pair<std::vector<std::string>, int> Store::recover(const std::string& now) 
 Store::DeleteResult Store::remove(const std::string& id) {
   std::lock_guard lock(write_mutex_);
   Transaction tx(*writer_);
-  std::optional<std::string> status;
+  std::optional<std::string> status, series;
   {
-    Statement s = writer_->prepare("SELECT status FROM jobs WHERE id = ?1");
+    Statement s = writer_->prepare("SELECT status, series_id FROM jobs WHERE id = ?1");
     s.bind(1, id);
-    if (s.step()) status = s.text(0);
+    if (s.step()) {
+      status = s.text(0);
+      series = s.text_or_null(1);
+    }
   }
   if (!status) return DeleteResult::not_found;
+  if (series) return DeleteResult::in_series;
   if (*status == "queued" || *status == "running") return DeleteResult::not_finished;
   writer_->prepare("DELETE FROM results WHERE job_id = ?1").bind(1, id).run();
   writer_->prepare("DELETE FROM jobs WHERE id = ?1").bind(1, id).run();
@@ -254,7 +269,7 @@ std::optional<JobRow> Store::get(const std::string& id) {
   Statement s = c->prepare(select_jobs("WHERE id = ?1"));
   s.bind(1, id);
   if (!s.step()) return std::nullopt;
-  return read_row(s);
+  return read_job_row(s);
 }
 
 std::optional<JobRow> Store::find_by_idempotency_key(const std::string& key) {
@@ -262,7 +277,7 @@ std::optional<JobRow> Store::find_by_idempotency_key(const std::string& key) {
   Statement s = c->prepare(select_jobs("WHERE idempotency_key = ?1"));
   s.bind(1, key);
   if (!s.step()) return std::nullopt;
-  return read_row(s);
+  return read_job_row(s);
 }
 
 std::vector<JobRow> Store::history(const HistoryQuery& q) {
@@ -281,7 +296,7 @@ std::vector<JobRow> Store::history(const HistoryQuery& q) {
       .bind(6, q.before_seq)
       .bind(7, static_cast<std::int64_t>(q.limit) + 1);
   std::vector<JobRow> rows;
-  while (s.step()) rows.push_back(read_row(s));
+  while (s.step()) rows.push_back(read_job_row(s));
   return rows;
 }
 

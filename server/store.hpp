@@ -35,9 +35,26 @@ struct JobRow {
   std::optional<std::string> started, finished;
   std::string updated;
   std::optional<std::string> error_json, summary_json;
+  std::optional<std::string> series_id;  // the series the job belongs to (migrations/004)
 };
 
-// Filters of GET /v1/jobs; times are normalised RFC 3339 strings (time.hpp), compared as text.
+// One row of the series table (migrations/004_series.sql) with its status from the
+// series_status view.
+struct SeriesRow {
+  std::int64_t seq = 0;
+  std::string id;
+  std::optional<std::string> preset;
+  std::string label;
+  std::string request_json;
+  std::optional<std::string> idempotency_key;
+  std::optional<std::string> body_hash;
+  std::string created;
+  std::optional<std::string> envelope_json;
+  std::string status;  // read only: from the job statuses
+};
+
+// Filters of GET /v1/jobs and GET /v1/series; times are normalised RFC 3339 strings (time.hpp),
+// compared as text.
 struct HistoryQuery {
   std::optional<std::string> status, preset, label, created_after, created_before;
   std::optional<std::int64_t> before_seq;  // the cursor: rows with seq below this
@@ -58,7 +75,8 @@ class Store {
   bool mark_running(const std::string& id, const std::string& now);
   void update_progress(const std::string& id, const std::string& stage, double fraction,
                        double displacement_mm, std::optional<double> eta_s, const std::string& now);
-  // running -> succeeded together with every result section, in one transaction.
+  // running -> succeeded together with every result section, in one transaction; when the job
+  // is the last of its series to succeed, the series' envelope is written in it too.
   void finish_succeeded(const std::string& id, const std::string& summary_json,
                         const std::vector<std::pair<std::string, std::string>>& sections,
                         const std::string& now);
@@ -70,8 +88,21 @@ class Store {
   // Start-up recovery: every job left running goes back to queued with attempt + 1. Returns the
   // ids of all queued jobs, oldest first, and how many were recovered from running.
   std::pair<std::vector<std::string>, int> recover(const std::string& now);
-  enum class DeleteResult { deleted, not_found, not_finished };
+  enum class DeleteResult { deleted, not_found, not_finished, in_series };
+  // A job of a series is deleted with its series only (in_series).
   DeleteResult remove(const std::string& id);
+
+  // --- series (server/series_store.cpp)
+  // The series row and its jobs, in one transaction: all or none.
+  void insert_series(const SeriesRow& series, const std::vector<JobRow>& jobs);
+  // The series with its jobs and results, once none of its jobs is queued or running.
+  DeleteResult remove_series(const std::string& id);
+  std::optional<SeriesRow> get_series(const std::string& id);
+  std::optional<SeriesRow> find_series_by_idempotency_key(const std::string& key);
+  // The jobs of a series in insertion order (ascending normal stress).
+  std::vector<JobRow> series_jobs(const std::string& series_id);
+  // Newest first, at most query.limit + 1 rows, as history().
+  std::vector<SeriesRow> series_history(const HistoryQuery& query);
 
   // --- reads (reader pool)
   std::optional<JobRow> get(const std::string& id);
@@ -88,6 +119,9 @@ class Store {
  private:
   class Lease;
   Lease lease();
+  // In finish_succeeded's transaction: the envelope of the job's series once all its jobs have
+  // succeeded (series_store.cpp).
+  void store_envelope_if_complete(const std::string& job_id);
 
   std::mutex write_mutex_;
   std::unique_ptr<Connection> writer_;
