@@ -30,6 +30,8 @@ std::string quoted(const std::string& text) {
     const auto u = static_cast<unsigned char>(c);
     if (c == '"') {
       out += "\"\"";
+    } else if (u >= 0x80 && u < 0xc0) {
+      // a UTF-8 continuation byte: its character was replaced at its lead byte
     } else if (u < 0x20 || u > 0x7e) {
       out += u == '\n' || u == '\r' || u == '\t' ? ' ' : '?';
     } else {
@@ -199,9 +201,11 @@ std::string ags4_number(double value, const std::string& type) {
     if (value == 0.0) {
       decimals = n - 1;
     } else {
-      const int exponent = static_cast<int>(std::floor(std::log10(std::fabs(value))));
+      int exponent = static_cast<int>(std::floor(std::log10(std::fabs(value))));
       const double unit = std::pow(10.0, exponent - n + 1);
       value = std::round(value / unit) * unit;
+      // Rounding can carry into the next power of ten (9.96 -> 10): count from the result.
+      exponent = static_cast<int>(std::floor(std::log10(std::fabs(value))));
       decimals = std::max(0, n - 1 - exponent);
     }
   }

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "api/job_spec.hpp"
+#include "api/series_spec.hpp"
 #include "server/service.hpp"
 
 namespace shearbox::server {
@@ -124,6 +125,26 @@ json job_spec_schema() {
           {"properties", props}};
 }
 
+// A series: the job spec's fields without test.normal_stress_kPa, and the stresses.
+json series_spec_schema() {
+  json schema = job_spec_schema();
+  schema["properties"]["test"]["properties"].erase("normal_stress_kPa");
+  schema["properties"]["normal_stresses_kPa"] = {
+      {"type", "array"},
+      {"minItems", kMinSeriesStresses},
+      {"maxItems", kMaxSeriesStresses},
+      {"uniqueItems", true},
+      {"items", {{"type", "number"}, {"x-unit", "kPa"}}},
+      {"description",
+       "the normal stresses of the specimens, each in test.normal_stress_kPa's "
+       "range; one job per stress (unit: kPa)"}};
+  schema["required"] = json::array({"normal_stresses_kPa"});
+  schema["description"] =
+      "A test series: a job spec (preset and/or fields, without test.normal_stress_kPa) and "
+      "the normal stresses; the label names the series and its jobs";
+  return schema;
+}
+
 json problem_schema() {
   const json str = {{"type", "string"}};
   json error_item = {{"type", "object"}};
@@ -160,10 +181,10 @@ json Service::openapi() const {
                         {"schema", {{"type", "string"}, {"maxLength", 255}}}});
     if (!params.empty()) op["parameters"] = params;
     if (r.json_body)
-      op["requestBody"] = {
-          {"required", true},
-          {"content",
-           {{"application/json", {{"schema", {{"$ref", "#/components/schemas/JobSpec"}}}}}}}};
+      op["requestBody"] = {{"required", true},
+                           {"content",
+                            {{"application/json",
+                              {{"schema", {{"$ref", "#/components/schemas/" + r.body_schema}}}}}}}};
     json responses = json::object();
     for (const int code : r.responses) {
       json resp = {{"description", status_text(code)}};
@@ -173,8 +194,11 @@ json Service::openapi() const {
       else if (code != 204 && code != 304)
         resp["content"] = {
             {r.path == "/metrics" ? "text/plain" : "application/json", json::object()}};
-      if (r.operation_id == "getCurves" && code == 200)
+      if ((r.operation_id == "getCurves" || r.operation_id == "getEnvelope") && code == 200)
         resp["content"]["text/csv"] = json::object();
+      if ((r.operation_id == "exportJob" || r.operation_id == "exportSeries") && code == 200)
+        resp["content"] = {
+            {"text/plain", {{"schema", {{"type", "string"}, {"description", "an AGS4 file"}}}}}};
       if (code == 429) resp["headers"] = {{"Retry-After", {{"schema", {{"type", "integer"}}}}}};
       responses[std::to_string(code)] = resp;
     }
@@ -190,10 +214,14 @@ json Service::openapi() const {
         {"version", SHEARBOX_VERSION},
         {"description",
          "2D DEM simulation of the direct shear test as a job service (api.md): submit a job "
-         "spec, follow its status, fetch curves and parameters."}}},
+         "spec, follow its status, fetch curves and parameters; or submit a test series and "
+         "fetch its failure envelope and AGS4 export."}}},
       {"paths", paths},
       {"components",
-       {{"schemas", {{"JobSpec", job_spec_schema()}, {"Problem", problem_schema()}}}}}};
+       {{"schemas",
+         {{"JobSpec", job_spec_schema()},
+          {"SeriesSpec", series_spec_schema()},
+          {"Problem", problem_schema()}}}}}};
   if (!config_.token.empty()) {
     doc["components"]["securitySchemes"] = {{"bearer", {{"type", "http"}, {"scheme", "bearer"}}}};
     doc["security"] = json::array({{{"bearer", json::array()}}});

@@ -110,7 +110,8 @@ void Service::build_series_routes() {
              return send_refusal(res, outcome, jobs.queue_limit(), cfg.retry_after_s,
                                  "a series of " + std::to_string(rows.size()) + " jobs");
          }
-       }});
+       },
+       "SeriesSpec"});
 
   routes_.push_back({"GET",
                      "/v1/series",

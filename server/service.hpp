@@ -51,10 +51,11 @@ struct Route {
   std::string summary;
   std::vector<QueryParam> query;
   std::vector<int> responses;
-  bool json_body = false;  // takes the job spec as its request body
+  bool json_body = false;  // takes a spec as its request body
   std::function<void(const httplib::Request&, httplib::Response&,
                      const std::vector<std::string>& path_params)>
       handler;
+  std::string body_schema = "JobSpec";  // the request body's schema in the OpenAPI document
 };
 
 class Service {

@@ -58,3 +58,22 @@ TEST_CASE("envelope: two stresses, a stress given twice, or a bad stress are ref
   CHECK_THROWS_AS(fit_envelope({{100, NAN}, {300, 160}, {500, 250}}), EnvelopeError);
   CHECK_NOTHROW(fit_envelope({{100, 60}, {300, 160}, {500, 250}}));
 }
+
+TEST_CASE("envelope: the laboratory's glass beads, as docs/CALIBRATION.md quotes them") {
+  // Dove & Jarrett (2002) via the paper: phi_ds at 100, 300 and 500 kPa; tau = sigma_n tan phi.
+  auto points = [](const double(&phi)[3]) {
+    std::vector<EnvelopePoint> p;
+    const double stress[] = {100, 300, 500};
+    for (int k = 0; k < 3; ++k)
+      p.push_back({stress[k], stress[k] * std::tan(phi[k] * std::numbers::pi / 180.0)});
+    return p;
+  };
+  const EnvelopeFit peak = fit_envelope(points({35.6, 32.2, 30.1}));
+  CHECK(peak.phi_deg == doctest::Approx(28.62).epsilon(0.0002));
+  CHECK(peak.cohesion_kPa == doctest::Approx(19.77).epsilon(0.0005));
+  CHECK(peak.origin_phi_deg == doctest::Approx(30.81).epsilon(0.0002));
+  const EnvelopeFit critical = fit_envelope(points({21.8, 23.3, 21.3}));
+  CHECK(critical.phi_deg == doctest::Approx(21.17).epsilon(0.0003));
+  CHECK(critical.cohesion_kPa == doctest::Approx(5.17).epsilon(0.002));
+  CHECK(critical.origin_phi_deg == doctest::Approx(21.83).epsilon(0.0003));
+}
