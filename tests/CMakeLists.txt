@@ -63,7 +63,7 @@ target_include_directories(stability_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # SQLite file. server_tests uses a scripted engine (one process per case); server_engine_tests
 # runs the real engine on a small scene, its cases share runs, so ctest runs it whole.
 shearbox_test(server_tests server/test_api.cpp server/test_storage.cpp server/test_hostile.cpp
-             server/test_run_eta.cpp)
+             server/test_run_eta.cpp server/test_series.cpp)
 target_link_libraries(server_tests PRIVATE shearbox_server)
 shearbox_unity(server_tests)  # its three files each include httplib, json, spdlog and doctest
 add_executable(server_engine_tests server/test_engine_jobs.cpp)

@@ -76,6 +76,54 @@ TEST_CASE("hostile bodies: truncated, wrong types, huge numbers, NaN, deep nesti
   CHECK(c.Get("/v1/health")->status == 200);
 }
 
+TEST_CASE("hostile series bodies: bad stress lists, a stress twice, a job spec's errors are 4xx") {
+  TempDir dir;
+  ScriptedEngine engine;
+  TestServer srv(dir.file("jobs.db"), scripted(engine));
+  auto c = srv.client();
+  const std::string box = R"("specimen":{"box_length_mm":22,"box_height_mm":14})";
+  const std::vector<std::string> bodies = {
+      "",
+      "{",
+      "[100,300,500]",
+      R"({"preset":"D"})",
+      R"({"preset":"D","normal_stresses_kPa":null})",
+      R"({"preset":"D","normal_stresses_kPa":"100,300,500"})",
+      R"({"preset":"D","normal_stresses_kPa":{"0":100}})",
+      R"({"preset":"D","normal_stresses_kPa":[]})",
+      R"({"preset":"D","normal_stresses_kPa":[100,300]})",
+      R"({"preset":"D","normal_stresses_kPa":[1,2,3,4,5,6,7,8,9,10,11]})",
+      R"({"preset":"D","normal_stresses_kPa":[100,100,100]})",
+      R"({"preset":"D","normal_stresses_kPa":[100,300,1e400]})",
+      R"({"preset":"D","normal_stresses_kPa":[100,300,-500]})",
+      R"({"preset":"D","normal_stresses_kPa":[100,300,NaN]})",
+      R"({"preset":"D","normal_stresses_kPa":[100,300,null]})",
+      R"({"preset":"D","normal_stresses_kPa":[100,300,[500]]})",
+      R"({"preset":"D","normal_stresses_kPa":[100,300,99999999]})",
+      R"({"preset":"Z","normal_stresses_kPa":[100,300,500]})",
+      R"({"preset":"D","test":{"normal_stress_kPa":100},"normal_stresses_kPa":[100,300,500]})",
+      R"({"preset":"D","label":7,"normal_stresses_kPa":[100,300,500]})",
+      R"({"preset":"D","series":1,"normal_stresses_kPa":[100,300,500]})",
+      // Each stress is a job: a box too large for the particle limit fails at every one.
+      R"({"preset":"D","specimen":{"box_length_mm":2000},"normal_stresses_kPa":[100,300,500]})",
+      "{" + box + R"(,"normal_stresses_kPa":[100,300,500],"normal_stresses_kPa":[1]})",
+      std::string(50000, '[') + std::string(50000, ']'),
+  };
+  for (const std::string& b : bodies) {
+    INFO("body: ", b.substr(0, 80));
+    CHECK(is_problem_4xx(c.Post("/v1/series", b, "application/json")));
+  }
+  CHECK(body_of(c.Get("/v1/series"))["series"].empty());
+  CHECK(body_of(c.Get("/v1/jobs"))["jobs"].empty());
+  CHECK(engine.started == 0);
+  for (const char* path : {"/v1/series/..%2F..%2Fetc", "/v1/series/0123456789ABCDEF",
+                           "/v1/series/x'%20OR%201=1", "/v1/series/0123456789abcdef/envelope",
+                           "/v1/series/0123456789abcdef/export"})
+    CHECK_MESSAGE(is_problem_4xx(c.Get(path)), path);
+  engine.release = true;
+  CHECK(c.Get("/v1/health")->status == 200);
+}
+
 TEST_CASE("hostile ids and filters: path traversal and SQL injection are 4xx, nothing leaks") {
   TempDir dir;
   ScriptedEngine engine;
