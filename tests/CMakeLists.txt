@@ -80,6 +80,10 @@ set_tests_properties(server_kill_restart PROPERTIES TIMEOUT 900)
 add_test(NAME server_crash_rounds
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/crash_rounds.sh $<TARGET_FILE:shearbox> 20)
 set_tests_properties(server_crash_rounds PROPERTIES TIMEOUT 1200)
+# A series by `shearbox series` and by the server: the same envelope to the last digit.
+add_test(NAME series_cli_and_server
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/series_cli.sh $<TARGET_FILE:shearbox>)
+set_tests_properties(series_cli_and_server PROPERTIES TIMEOUT 900)
 add_test(NAME server_help COMMAND shearbox serve --help)
 set_tests_properties(server_help PROPERTIES PASS_REGULAR_EXPRESSION "SHEARBOX_PORT.*SHEARBOX_DB")
 add_test(NAME server_bad_flag COMMAND shearbox serve --workers zero)
