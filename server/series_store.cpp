@@ -158,6 +158,12 @@ void Store::store_envelope_if_complete(const std::string& job_id) {
       .bind(1, *series)
       .bind(2, envelope.dump())
       .run();
+  if (envelope.contains("peak"))
+    spdlog::info(
+        "series series_id={} transition=succeeded peak_phi_deg={:.2f} "
+        "peak_cohesion_kPa={:.2f}",
+        *series, envelope["peak"]["phi_deg"].get<double>(),
+        envelope["peak"]["cohesion_kPa"].get<double>());
 }
 
 }  // namespace shearbox::server

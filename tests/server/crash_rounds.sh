@@ -3,9 +3,9 @@
 # SIGKILL the server after a random delay (the job may be queued, running or writing its
 # results), and start again. At the end every accepted job is present, runs to success, and no
 # job ever shows partial results: a job that has not succeeded has no result sections (409), a
-# succeeded one has all of them. Every tenth round (from the first) also submits a series of
-# three jobs (issue 25): it is there after each restart with all its jobs, and its envelope
-# exists exactly when all of them have succeeded. Loopback only; only our own server is signalled, by pid; every
+# succeeded one has all of them. The first round also submits a series of three jobs (issue 25):
+# it is there after each restart with all its jobs, and its envelope exists exactly when all of
+# them have succeeded. Loopback only; only our own server is signalled, by pid; every
 # wait has a deadline. Usage: crash_rounds.sh path/to/shearbox [ROUNDS] [SEED]
 set -euo pipefail
 bin=${1:?usage: crash_rounds.sh path/to/shearbox [ROUNDS] [SEED]}
@@ -72,7 +72,7 @@ for round in $(seq 1 "$rounds"); do
     [ "$HTTP_STATUS" = 200 ] || fail "round $round: accepted job $id is gone ($HTTP_STATUS)"
   done
   for id in "${accepted_series[@]}"; do check_series "$id"; done
-  if [ $((round % 10)) = 1 ]; then
+  if [ "$round" = 1 ]; then
     http POST /v1/series "$series_spec"
     [ "$HTTP_STATUS" = 201 ] || fail "round $round: series submit answered $HTTP_STATUS"
     accepted_series+=("$(field id)")

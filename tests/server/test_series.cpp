@@ -118,6 +118,13 @@ TEST_CASE("series: 201 with one queued job per stress, then succeeded with the e
   CHECK(job_ags->status == 200);
   CHECK(job_ags->body.find("\"SHBG_PHI\"") != std::string::npos);
   CHECK(c.Get("/v1/series/0123456789abcdef")->status == 404);
+  // The OpenAPI document describes the series body with its own schema.
+  const json api = body_of(c.Get("/v1/openapi.json"));
+  CHECK(api["paths"]["/v1/series"]["post"]["requestBody"]["content"]["application/json"]["schema"]
+           ["$ref"] == "#/components/schemas/SeriesSpec");
+  const json& series_schema = api["components"]["schemas"]["SeriesSpec"];
+  CHECK(series_schema["properties"]["normal_stresses_kPa"]["minItems"] == 3);
+  CHECK_FALSE(series_schema["properties"]["test"]["properties"].contains("normal_stress_kPa"));
 }
 
 TEST_CASE("series: a failing job fails the series, names the job, and cancels the others") {
@@ -144,7 +151,7 @@ TEST_CASE("series: a failing job fails the series, names the job, and cancels th
   CHECK(problem_of(c.Get("/v1/series/" + id + "/envelope")) == "/problems/no-envelope");
 }
 
-TEST_CASE("series: cancel and delete act on every job; a series' job is not deleted alone") {
+TEST_CASE("series: cancel and delete act on every job, and a series job is not deleted alone") {
   TempDir dir;
   ScriptedEngine engine;
   TestServer srv(dir.file("jobs.db"), scripted(engine, 1));
@@ -208,7 +215,7 @@ TEST_CASE("series: Idempotency-Key replays, another body is 409, a full queue st
   engine.release = true;
 }
 
-TEST_CASE("series: history newest first, by status, with a cursor; a restart keeps all") {
+TEST_CASE("series: history newest first, by status, with a cursor, and a restart keeps all") {
   TempDir dir;
   ScriptedEngine engine;
   engine.release = true;
