@@ -30,12 +30,12 @@ extern "C" void on_sigint(int) { g_interrupted.store(true); }
 std::atomic<bool>& interrupt_flag() { return g_interrupted; }
 void cancel_on_sigint() { std::signal(SIGINT, on_sigint); }
 
-int spec_problem(const SpecError& e) {
+int spec_problem(const SpecError& e, const std::string& what) {
   json errors = json::array();
   for (const FieldError& f : e.errors())
     errors.push_back({{"pointer", f.pointer}, {"detail", f.message}});
   return print_problem(2, {{"type", "/problems/invalid-spec"},
-                           {"title", "The job spec is invalid"},
+                           {"title", "The " + what + " is invalid"},
                            {"status", 422},
                            {"detail", "nothing was run"},
                            {"errors", errors}});

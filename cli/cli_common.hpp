@@ -21,7 +21,7 @@ int print_problem(int exit_code, const nlohmann::json& doc);
 // A usage problem (exit code 2): the detail, then the command's usage text.
 int usage_problem(const std::string& detail, const char* usage);
 // The problem of a refused spec (422, each error a JSON pointer), exit code 2.
-int spec_problem(const SpecError& e);
+int spec_problem(const SpecError& e, const std::string& what = "job spec");
 
 // Ctrl-C cancels: the flag running jobs poll (RunControl::cancel), set by SIGINT once
 // cancel_on_sigint() has installed the handler.

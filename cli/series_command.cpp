@@ -198,7 +198,7 @@ int series_command(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     return usage_problem(e.what(), kSeriesUsage);
   } catch (const SpecError& e) {
-    return spec_problem(e);
+    return spec_problem(e, "series spec");
   }
 
   cancel_on_sigint();

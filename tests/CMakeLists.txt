@@ -84,6 +84,14 @@ set_tests_properties(server_crash_rounds PROPERTIES TIMEOUT 1200)
 add_test(NAME series_cli_and_server
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/series_cli.sh $<TARGET_FILE:shearbox>)
 set_tests_properties(series_cli_and_server PROPERTIES TIMEOUT 900)
+add_test(NAME series_help COMMAND shearbox series --help)
+set_tests_properties(series_help PROPERTIES PASS_REGULAR_EXPRESSION "--normal-stresses.*envelope")
+# Two stresses are refused before anything runs (exit status 2).
+add_test(NAME series_two_stresses COMMAND shearbox series --preset D --normal-stresses 100,300
+                                          --out series-refused)
+set_tests_properties(series_two_stresses PROPERTIES WILL_FAIL TRUE)
+add_test(NAME export_no_results COMMAND shearbox export ${CMAKE_CURRENT_BINARY_DIR}/no-such-dir)
+set_tests_properties(export_no_results PROPERTIES WILL_FAIL TRUE)
 add_test(NAME server_help COMMAND shearbox serve --help)
 set_tests_properties(server_help PROPERTIES PASS_REGULAR_EXPRESSION "SHEARBOX_PORT.*SHEARBOX_DB")
 add_test(NAME server_bad_flag COMMAND shearbox serve --workers zero)
