@@ -155,6 +155,23 @@ std::vector<JobSlot> run_all(const SeriesSpec& series, int parallel, SeriesProgr
   return slots;
 }
 
+int io_problem(const std::string& path) {
+  return print_problem(1, {{"type", "/problems/io"},
+                           {"title", "Cannot write results"},
+                           {"status", 500},
+                           {"detail", "writing " + path}});
+}
+
+void print_envelope(const json& envelope) {
+  for (const char* state : {"peak", "critical"}) {
+    const json& e = envelope[state];
+    if (!e.is_object()) continue;
+    std::printf("%s: phi' %.2f deg, c' %.2f kPa (r2 %.4f; through the origin %.2f deg)\n", state,
+                e["phi_deg"].get<double>(), e["cohesion_kPa"].get<double>(), e["r2"].get<double>(),
+                e["through_origin"]["phi_deg"].get<double>());
+  }
+}
+
 }  // namespace
 
 int series_command(int argc, char** argv) {
@@ -206,6 +223,15 @@ int series_command(int argc, char** argv) {
   const auto t0 = Clock::now();
   const std::vector<JobSlot> slots =
       run_all(series, std::min<int>(parallel, static_cast<int>(series.jobs.size())), bar);
+  // The finished tests' folders first, so that a failure or Ctrl-C keeps what was done.
+  std::vector<SeriesMember> members;
+  for (std::size_t k = 0; k < slots.size(); ++k) {
+    if (!slots[k].output) continue;
+    const double stress = series.normal_stresses_kPa[k];
+    const std::string dir = out_dir + "/" + stress_folder_name(stress);
+    if (!write_job_files(dir, series.jobs[k], *slots[k].output)) return io_problem(dir);
+    members.push_back({std::nullopt, stress, slots[k].output->parameters});
+  }
   for (std::size_t k = 0; k < slots.size(); ++k) {
     if (!slots[k].failure) continue;
     json doc = *slots[k].failure;
@@ -213,40 +239,17 @@ int series_command(int argc, char** argv) {
     std::fprintf(stderr, "\nthe test at %g kPa failed:\n", series.normal_stresses_kPa[k]);
     return print_problem(1, doc);
   }
-  std::vector<SeriesMember> members;
-  for (std::size_t k = 0; k < slots.size(); ++k) {
-    const double stress = series.normal_stresses_kPa[k];
-    if (!slots[k].output) {
-      std::fputs("\ncancelled\n", stderr);
-      return 130;
-    }
-    const std::string dir = out_dir + "/" + stress_folder_name(stress);
-    if (!write_job_files(dir, series.jobs[k], *slots[k].output))
-      return print_problem(1, {{"type", "/problems/io"},
-                               {"title", "Cannot write results"},
-                               {"status", 500},
-                               {"detail", "writing " + dir}});
-    members.push_back({std::nullopt, stress, slots[k].output->parameters});
+  if (members.size() != slots.size()) {
+    std::fputs("\ncancelled\n", stderr);
+    return 130;
   }
   const json envelope = envelope_document(members);
   json doc = {{"series", to_json(series)}, {"envelope", envelope}};
   std::ofstream(out_dir + "/envelope.json") << doc.dump(2) << "\n";
   std::ofstream csv(out_dir + "/envelope.csv");
   csv << envelope_csv(envelope);
-  if (!csv)
-    return print_problem(1, {{"type", "/problems/io"},
-                             {"title", "Cannot write results"},
-                             {"status", 500},
-                             {"detail", "writing " + out_dir + "/envelope.csv"}});
-  const json& peak = envelope["peak"];
-  std::printf("peak: phi' %.2f deg, c' %.2f kPa (r2 %.4f; through the origin %.2f deg)\n",
-              peak["phi_deg"].get<double>(), peak["cohesion_kPa"].get<double>(),
-              peak["r2"].get<double>(), peak["through_origin"]["phi_deg"].get<double>());
-  const json& crit = envelope["critical"];
-  if (crit.is_object())
-    std::printf("critical: phi' %.2f deg, c' %.2f kPa (r2 %.4f; through the origin %.2f deg)\n",
-                crit["phi_deg"].get<double>(), crit["cohesion_kPa"].get<double>(),
-                crit["r2"].get<double>(), crit["through_origin"]["phi_deg"].get<double>());
+  if (!csv) return io_problem(out_dir + "/envelope.csv");
+  print_envelope(envelope);
   std::printf("%zu tests in %.0f s; results in %s/\n", slots.size(),
               std::chrono::duration<double>(Clock::now() - t0).count(), out_dir.c_str());
   return 0;

@@ -2,6 +2,8 @@
 // an AGS4 file (api/ags4.hpp).
 #include <httplib.h>
 
+#include <algorithm>
+
 #include "api/ags4.hpp"
 #include "server/documents.hpp"
 #include "server/route_helpers.hpp"
