@@ -116,9 +116,9 @@ TEST_CASE("hostile series bodies: bad stress lists, a stress twice, a job spec's
   CHECK(body_of(c.Get("/v1/series"))["series"].empty());
   CHECK(body_of(c.Get("/v1/jobs"))["jobs"].empty());
   CHECK(engine.started == 0);
-  for (const char* path : {"/v1/series/..%2F..%2Fetc", "/v1/series/0123456789ABCDEF",
-                           "/v1/series/x'%20OR%201=1", "/v1/series/0123456789abcdef/envelope",
-                           "/v1/series/0123456789abcdef/export"})
+  for (const char* path :
+       {"/v1/series/..%2F..%2Fetc", "/v1/series/0123456789ABCDEF", "/v1/series/x'%20OR%201=1",
+        "/v1/series/0123456789abcdef/envelope", "/v1/series/0123456789abcdef/export"})
     CHECK_MESSAGE(is_problem_4xx(c.Get(path)), path);
   engine.release = true;
   CHECK(c.Get("/v1/health")->status == 200);
