@@ -8,7 +8,7 @@
 // from it instead of growing again (for A/B pairs of builds: growth is most of a run's time).
 // --skin sets the Verlet skin as a multiple of the mean radius (default 0.2, the engine's);
 // --friction the shearing friction (default 0.5; 0 takes the engine's frictionless path).
-// The scene mirrors ../shared/bench/lammps (diameters uniform 0.35–1.05 mm, Hertz–Mindlin with
+// The scene mirrors bench/lammps (diameters uniform 0.35–1.05 mm, Hertz–Mindlin with
 // history, mu = 0.5, 100 kPa, shear at I ~ 1e-3), inside sawtooth platens and fixed side walls.
 #include <chrono>
 #include <cmath>

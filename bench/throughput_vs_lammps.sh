@@ -15,18 +15,18 @@
 # by side both see the same phase. They share the L3 cache and memory bandwidth, which slows both
 # a little.
 #
-# LAMMPS: the peer input set of ../shared/bench/lammps (gran/hertz/history, 2D, mu 0.5, the same
+# LAMMPS: the peer input set of bench/lammps (gran/hertz/history, 2D, mu 0.5, the same
 # diameters, stiffness and step), copied to SCRATCH. Its 10 000-disk packing is prepared by its
-# own in.prep (shear0.data); 1 000 and 4 000 by the same in.prep on a smaller lattice (40 x 25,
-# 80 x 50 sites); 40 000 is the 10 000 packing replicated 2 x 2 (periodic, so the copies join
-# seamlessly).
+# own in.prep on its 125 x 80 lattice (shear0.data, made once per SCRATCH: about 6 minutes of
+# the two cores; the data file is generated, so it is not in the repository); 1 000 and 4 000 by
+# the same in.prep on a smaller lattice (40 x 25, 80 x 50 sites); 40 000 is the 10 000 packing
+# replicated 2 x 2 (periodic, so the copies join seamlessly).
 # Timed steps give each run >= ~10 s. Needs lmp, mpirun (apt-get install lammps openmpi-bin).
 set -euo pipefail
 BUILD=$(cd "$1" && pwd)
 SCRATCH=$2
 REPS=${3:-2}
-PEER=$(cd "$(dirname "$0")/../../shared/bench/lammps" 2>/dev/null && pwd || true)
-[ -n "$PEER" ] || { echo "the LAMMPS peer set ../shared/bench/lammps is missing" >&2; exit 2; }
+PEER=$(cd "$(dirname "$0")/lammps" && pwd)
 MPIRUN=${MPIRUN:-"mpirun -np 2 --allow-run-as-root --oversubscribe"}
 mkdir -p "$SCRATCH"
 cd "$SCRATCH"
@@ -43,13 +43,16 @@ prepare() {  # prepare N NX NY: a packing of NX x NY disks in lammps-N/shear0.da
   rm -f "$dir/shear0.restart"  # every size starts from its data file (history rebuilt in warm-up)
 }
 # Only the sizes asked for: a preparation takes minutes of the two cores.
-case " ${SIZES:-1000 4000} " in *" 1000 "*) prepare 1000 40 25 ;; esac
-case " ${SIZES:-1000 4000} " in *" 4000 "*) prepare 4000 80 50 ;; esac
-for n in 10000 40000; do  # the peer's own 10 000 packing; 40 000 = it replicated 2 x 2
-  mkdir -p lammps-$n
-  cp "$PEER"/in.* "$PEER"/pair_*.lmp "$PEER"/shear0.data lammps-$n/
-done
-sed -i '/read_restart shear0.restart"$/a replicate       2 2 1' lammps-40000/in.shear
+SIZES=${SIZES:-1000 4000 10000 40000}
+case " $SIZES " in *" 1000 "*) prepare 1000 40 25 ;; esac
+case " $SIZES " in *" 4000 "*) prepare 4000 80 50 ;; esac
+case " $SIZES " in *" 10000 "* | *" 40000 "*) prepare 10000 125 80 ;; esac
+case " $SIZES " in
+  *" 40000 "*)  # the 10 000 packing replicated 2 x 2
+    mkdir -p lammps-40000
+    cp "$PEER"/in.* "$PEER"/pair_*.lmp lammps-10000/shear0.data lammps-40000/
+    sed -i '/read_restart shear0.restart"$/a replicate       2 2 1' lammps-40000/in.shear ;;
+esac
 
 lammps_rate() {  # lammps_rate N NP STEPS -> particle-steps/s of the timed run
   local n=$1 np=$2 steps=$3 dir=lammps-$1 cmd=lmp log
@@ -72,8 +75,8 @@ side_by_side() {  # side_by_side N STEPS -> "ours lammps", one thread and one ra
   local pid=$!
   # Runs of ours for as long as LAMMPS runs (one run as long would shear past the end of the
   # box), at least one and at most five; its rate is their median (the lower middle one of an
-  # even count). How many fit depends on the machine: three on the EPYC of the first sessions,
-  # one or two on the Skylake-SP of 2026-12-16.
+  # even count). How many fit depends on the machine: three on the AMD EPYC, one or two on the
+  # Xeon Skylake-SP.
   a=$(k=0; while [ $k -lt 5 ] && { [ $k = 0 ] || kill -0 "$pid" 2>/dev/null; }; do
         PIN=0 ours_rate "$n" 1 "$steps"; k=$((k + 1)); done |
       sort -g | awk '{v[NR] = $1} END {print v[int((NR + 1) / 2)]}')
@@ -87,7 +90,7 @@ echo "# $(date -u +%F) $(lscpu | sed -n 's/^Model name: *//p')" \
   "($(awk -F': ' '/^cpu family/ {f = $2} /^model\t/ {m = $2} END {print "family " f ", model " m}' \
   /proc/cpuinfo)), $(nproc) cores"
 echo "size threads rep shearbox lammps ratio"
-for n in ${SIZES:-1000 4000 10000 40000}; do
+for n in $SIZES; do
   steps=$(( 150000000 / n ))
   for t in 1 2; do
     for r in $(seq 1 "$REPS"); do
