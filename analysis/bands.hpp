@@ -1,4 +1,4 @@
-// Strain-field snapshots and shear bands (physics.md §5.2, §5.5).
+// Strain-field snapshots and shear bands (MODEL.md §7.2, §7.5).
 #pragma once
 
 #include <cstdint>

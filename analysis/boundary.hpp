@@ -1,6 +1,6 @@
-// Boundary measurements of the direct shear test (physics.md §4): what a laboratory measures on
+// Boundary measurements of the direct shear test (MODEL.md §6): what a laboratory measures on
 // the box, from the engine's shear records. Units here are the lab's (mm, kPa, deg), named in
-// the fields as in physics.md §7.
+// the fields as in MODEL.md §9.
 #pragma once
 
 #include <optional>
@@ -11,7 +11,7 @@
 
 namespace shearbox {
 
-// One row of the boundary curves (physics.md §7 `curves`).
+// One row of the boundary curves (MODEL.md §9 `curves`).
 struct BoundaryPoint {
   double displacement_mm;
   double stress_ratio;        // tau / sigma on the upper box (as the lab measures)
@@ -29,7 +29,7 @@ struct BoundaryParameters {
       peak_vertical_displacement_mm;
   // Peak dilation angle atan(dv/du) from a linear fit over +-0.25 mm about the peak [choice].
   double peak_psi_deg;
-  // Critical state (physics.md §4): the mean over the final window where |dv/du| stays below
+  // Critical state (MODEL.md §6): the mean over the final window where |dv/du| stays below
   // tan(2 deg), if that window spans at least max(1 mm, 20 % of the run) [choice]; source
   // "critical_state". Otherwise the mean over the last 2 mm (the whole run when shorter), source
   // "end_of_test": a laboratory reports the ultimate strength at the end of travel the same way,
@@ -39,7 +39,7 @@ struct BoundaryParameters {
   std::string critical_source;
   std::optional<double> critical_stress_ratio, critical_phi_ds_deg, critical_shear_stress_kPa,
       critical_from_mm;
-  // Quasi-static check (physics.md §3.1): mean |F_upper - F_lower| / mean |F_upper| over the run.
+  // Quasi-static check (MODEL.md §6): mean |F_upper - F_lower| / mean |F_upper| over the run.
   double quasi_static_mismatch;
 };
 

@@ -17,7 +17,7 @@ Dilatancy dilatancy(const Sym2& de, const StressState& stress) {
   d.d_eps = p.major + p.minor;
   d.d_gamma = p.major - p.minor;
   d.angle1 = p.angle;
-  // physics.md §5.3 angles; the band orientations use the stress at the same record.
+  // MODEL.md §7.3 angles; the band orientations use the stress at the same record.
   d.theta_C = 0.5 * (stress.phi_ps - stress.beta);
   if (!(d.d_gamma > 0.0)) {
     const double nan = std::numeric_limits<double>::quiet_NaN();

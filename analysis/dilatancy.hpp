@@ -1,5 +1,5 @@
 // Dilatancy and non-coaxiality from a window strain increment and the window stress
-// (physics.md §5.3, paper eqs. 12-17, 24, 39-49). Angles in radians; NaN where the increment
+// (MODEL.md §7.3, paper eqs. 12-17, 24, 39-49). Angles in radians; NaN where the increment
 // has no shear (d gamma = 0) and the angle is undefined.
 #pragma once
 

@@ -43,7 +43,7 @@ Anisotropy fit_anisotropy(const std::vector<ContactSample>& contacts, const Wind
     fn_sum[k] += c.fn;
     // Shear force the first particle exerts on its partner along t = (-n.y, n.x), i.e. minus
     // the engine's ft (the force on the first particle). With this sign eqs. 4-6 hold with +a_s
-    // and theta_s lines up with theta_n under shear; physics.md's wording "counter-clockwise on
+    // and theta_s lines up with theta_n under shear; the reading "counter-clockwise on
     // the particle the normal points away from" would put theta_s 90 deg off (docs/ANALYSIS.md).
     fs_sum[k] -= c.ft;
     l_sum += std::hypot(c.branch.x, c.branch.y);

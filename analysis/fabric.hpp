@@ -1,4 +1,4 @@
-// Fabric and force anisotropy of the contacts in the window (physics.md §5.4, paper eqs. 2-7):
+// Fabric and force anisotropy of the contacts in the window (MODEL.md §7.4, paper eqs. 2-7):
 // second-order Fourier series fitted by least squares over angular bins of the contact normal.
 #pragma once
 

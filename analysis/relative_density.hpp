@@ -1,4 +1,4 @@
-// Relative density of the engine's 2D material (physics.md §1, docs/SCENE.md "Relative
+// Relative density of the engine's 2D material (MODEL.md §5.5, docs/SCENE.md "Relative
 // density"): Dr = (e_max - e) / (e_max - e_min), with e_min and e_max the void ratios of the
 // engine's densest and loosest reproducible preparations at a reference stress, measured per
 // size ratio by bench/density_limits.sh on the shipped material and box.

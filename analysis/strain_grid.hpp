@@ -1,4 +1,4 @@
-// The mesh-free strain of physics.md §5.2 (paper eqs. 8-11): a rectangular grid over the
+// The mesh-free strain of MODEL.md §7.2 (paper eqs. 8-11): a rectangular grid over the
 // reference configuration whose points ride rigidly with the particle that minimises
 // distance / radius, and the strain of that displacement field by central differences.
 #pragma once
@@ -60,12 +60,12 @@ Gradient displacement_gradient(const GridSpec& grid, const std::vector<double>& 
                                const std::vector<double>& uy);
 
 // Small strain e = -(H + H^T)/2 and Green-St Venant E = -(H + H^T + H^T H)/2 at point g,
-// compression positive (physics.md §0).
+// compression positive (MODEL.md §1).
 Sym2 small_strain(const Gradient& h, std::size_t g);
 Sym2 green_strain(const Gradient& h, std::size_t g);
 
 // Arithmetic mean of the small strain over the grid points whose current position X + u lies
-// in `window` (physics.md §5.2); `count` receives the number of points (0: a zero tensor).
+// in `window` (MODEL.md §7.2); `count` receives the number of points (0: a zero tensor).
 Sym2 window_mean_small_strain(const GridSpec& grid, const Gradient& h,
                               const std::vector<double>& ux, const std::vector<double>& uy,
                               const Window& window, std::size_t* count = nullptr);

@@ -1,4 +1,4 @@
-// The window measurements taken at every record of the shearing stage (physics.md §5.1-§5.4):
+// The window measurements taken at every record of the shearing stage (MODEL.md §7.1-§7.4):
 // a ShearObserver the job runner hands to the engine when the spec asks for them.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The sampling window and the average stress inside it (physics.md §5.1, paper eq. 1).
+// The sampling window and the average stress inside it (MODEL.md §7.1, paper eq. 1).
 #pragma once
 
 #include <vector>
@@ -8,7 +8,7 @@
 
 namespace shearbox {
 
-// Axis-aligned window in the current configuration (unit: m). physics.md §5: symmetric about
+// Axis-aligned window in the current configuration (unit: m). MODEL.md §7.1: symmetric about
 // the shear plane, spanning the overlap u <= x <= L of the two halves.
 struct Window {
   double x_lo = 0.0, x_hi = 0.0, y_lo = 0.0, y_hi = 0.0;
@@ -24,11 +24,11 @@ inline Window shear_window(double box_length, double height, double u) {
 // sigma_ij = (1/V) sum_c f_i^c l_j^c over the contacts whose contact point lies in the window,
 // f the force the first body exerts on its partner, l the branch vector from the first body's
 // centre (to the partner's centre, or to the contact point at a wall), V = area x b; symmetrised.
-// With f pushing the partner away along l this is compression positive, as physics.md §0 asks.
+// With f pushing the partner away along l this is compression positive, as MODEL.md §1 asks.
 Sym2 average_stress(const std::vector<ContactSample>& contacts, const Window& window,
                     double thickness);
 
-// What physics.md §5.1 derives from a stress tensor (compression positive).
+// What MODEL.md §7.1 derives from a stress tensor (compression positive).
 struct StressState {
   Sym2 sigma;  // (unit: Pa)
   double sigma1 = 0.0, sigma2 = 0.0;

@@ -14,7 +14,7 @@ namespace shearbox {
 using json = nlohmann::json;
 
 std::size_t increment_half_records(double record_interval_mm) {
-  // physics.md §4's +-0.25 mm for the boundary psi, in records; at least one.
+  // MODEL.md §6's +-0.25 mm for the boundary psi, in records; at least one.
   return static_cast<std::size_t>(std::max(1.0, std::round(0.25 / record_interval_mm)));
 }
 

@@ -17,7 +17,7 @@ namespace shearbox {
 // Everything a finished job stores and serves. Sections of analyses that were switched off in
 // the spec are null.
 struct JobOutput {
-  nlohmann::json parameters;       // physics.md §7 names -> values
+  nlohmann::json parameters;       // MODEL.md §9 names -> values
   nlohmann::json parameter_units;  // name -> unit
   nlohmann::json curves;           // {"columns": {name: [..]}, "units": {name: unit}}
   std::string curves_csv;          // the same curves, header row with units in the names

@@ -96,7 +96,7 @@ const std::vector<Field>& fields() {
 }
 #undef SB_FIELD
 
-// Table 1 of physics.md: size ratio, consolidation friction, normal stress.
+// Table 1 (MODEL.md §2.3): size ratio, consolidation friction, normal stress.
 struct PresetRow {
   const char* name;
   double ratio, mu_p, sigma_kPa;
@@ -107,7 +107,7 @@ constexpr PresetRow kPresets[] = {
     {"I", 3.0, 0.5, 25},  {"J", 1.1, 0.5, 25},  {"K", 3.0, 0.5, 15},
 };
 
-// The analysis switches (physics.md §8): an analysis switched off is not computed at all.
+// The analysis switches (MODEL.md §10): an analysis switched off is not computed at all.
 struct BoolField {
   const char* pointer;
   bool AnalysisSpec::*member;
@@ -492,7 +492,7 @@ int automatic_threads(std::size_t particles) {
 }
 
 namespace {
-// A 3D Hertz contact (physics.md §2.1) of effective radius r_star under a normal force: its
+// A 3D Hertz contact (MODEL.md §3.1) of effective radius r_star under a normal force: its
 // overlap, and its stiffness dF/d(delta) = kn_coef sqrt(r_star delta), where F = (2/3) kn_coef
 // sqrt(r_star) delta^(3/2) (kn_coef = 2 E*, engine/material.cpp).
 struct Hertz {

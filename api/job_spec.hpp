@@ -1,4 +1,4 @@
-// The job spec (physics.md §8): the one request shape of the API and the command line, as value
+// The job spec (MODEL.md §10): the one request shape of the API and the command line, as value
 // types in the lab's units (named in the fields), with every field's default, unit and allowed
 // range in one table (job_spec.cpp) that validation, the presets and the docs read from.
 #pragma once
@@ -130,7 +130,7 @@ struct JobLimits {
   double run_budget() const { return run_budget_factor * max_particle_steps; }
 };
 
-// Presets A–K of physics.md Table 1, as full specs.
+// Presets A–K of Table 1 (MODEL.md §2.3), as full specs.
 const std::vector<std::string>& preset_names();
 JobSpec preset_spec(const std::string& name);  // throws std::out_of_range for an unknown name
 
@@ -145,7 +145,7 @@ nlohmann::json to_json(const JobSpec& spec);
 DirectShearSetup to_setup(const JobSpec& spec);
 // Engine threads for numerics.threads = 0: one per 4 000 particles, within [1, cores].
 int automatic_threads(std::size_t particles);
-// Inertial number I = gamma_dot d50 sqrt(rho / sigma), gamma_dot = v / (10 d50) (physics.md §3.1)
+// Inertial number I = gamma_dot d50 sqrt(rho / sigma), gamma_dot = v / (10 d50) (MODEL.md §5.4)
 // and its inverse.
 double shear_velocity_for(const JobSpec& spec);  // m/s
 double inertial_number_of(const JobSpec& spec);

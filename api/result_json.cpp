@@ -19,8 +19,8 @@ struct Column {
   const char* unit;
   double BoundaryPoint::*member;
 };
-// physics.md §7 `curves` columns that the boundary analysis produces, in its order, plus the
-// area-corrected stresses (physics.md §4). Window and fabric columns arrive with that analysis.
+// MODEL.md §9 `curves` columns that the boundary analysis produces, in its order, plus the
+// area-corrected stresses (MODEL.md §6). Window and fabric columns arrive with that analysis.
 constexpr Column kColumns[] = {
     {"displacement_mm", "mm", &BoundaryPoint::displacement_mm},
     {"stress_ratio", "", &BoundaryPoint::stress_ratio},
@@ -131,7 +131,7 @@ void add_boundary_columns(const std::vector<BoundaryPoint>& curves, CurveTable& 
   }
 }
 
-// Energy terms of the shearing stage per record (physics.md §6), each counted from the first
+// Energy terms of the shearing stage per record (MODEL.md §8), each counted from the first
 // record like the balance (engine/direct_shear.cpp): work in = stored + dissipated + residual.
 void add_energy_columns(const std::vector<ShearRecord>& records, CurveTable& t) {
   if (records.empty()) return;
@@ -193,7 +193,7 @@ void add_window_columns(const std::vector<WindowRecord>& w, bool stress, bool fa
   }
 }
 
-// Window parameters (physics.md §5.3, §7). "Peak" is the record of the window's largest
+// Window parameters (MODEL.md §7.3, §9). "Peak" is the record of the window's largest
 // (tau/sigma)_ps, where Rowe's flow rule relates the peak stress ratio to the dilatancy.
 void window_parameters(const std::vector<WindowRecord>& w, const BoundaryParameters& b, bool fabric,
                        json& p) {
@@ -376,7 +376,7 @@ JobResult analyse(const JobSpec& spec, const DirectShearResult& run, const Windo
   p["inertial_number"] = inertial_number_of(spec);
   p["shear_velocity_mm_per_min"] = shear_velocity_for(spec) * 1e3 * 60.0;
   p["quasi_static_mismatch"] = b.quasi_static_mismatch;
-  // [choice] Quasi-static when the upper and lower box forces agree to 5 % (physics.md §3.1):
+  // [choice] Quasi-static when the upper and lower box forces agree to 5 % (MODEL.md §6):
   // the criterion for the default inertial number; above it the curves carry inertia.
   p["quasi_static"] = b.quasi_static_mismatch < 0.05;
   p["max_overlap_ratio"] = run.max_overlap_ratio;
@@ -463,7 +463,7 @@ json curves_json(const CurveTable& table) {
 
 void write_curves_csv(std::ostream& out, const CurveTable& table) {
   for (std::size_t c = 0; c < table.size(); ++c)
-    out << (c ? "," : "") << table[c].name;  // the unit is the name's suffix (physics.md §7)
+    out << (c ? "," : "") << table[c].name;  // the unit is the name's suffix (MODEL.md §9)
   out << "\n" << std::setprecision(10);
   const std::size_t rows = table.empty() ? 0 : table.front().values.size();
   for (std::size_t k = 0; k < rows; ++k) {

@@ -1,5 +1,5 @@
 // The result of a job as one schema for the command line, the API, CSV and the database:
-// parameters and curves named exactly as physics.md §7.
+// parameters and curves named exactly as MODEL.md §9.
 #pragma once
 
 #include <ostream>
@@ -14,7 +14,7 @@
 
 namespace shearbox {
 
-// The curves as named columns with units (physics.md §7 order); NaN marks a value that is
+// The curves as named columns with units (MODEL.md §9 order); NaN marks a value that is
 // undefined at a record (e.g. a dilation angle where the increment has no shear).
 struct CurveColumn {
   std::string name, unit;
@@ -28,7 +28,7 @@ struct JobResult {
   std::vector<WindowRecord> window;  // empty when the window analyses are off
   std::vector<BandSnapshot> bands;   // per snapshot, when analysis.bands
   BoundaryParameters boundary;
-  nlohmann::json parameters;  // physics.md §7 `parameters`, each name as listed there
+  nlohmann::json parameters;  // MODEL.md §9 `parameters`, each name as listed there
   nlohmann::json bands_doc;   // the /bands document; null when not computed
   nlohmann::json fields;      // null when not computed
   nlohmann::json columns;     // null when not computed
@@ -38,7 +38,7 @@ struct JobResult {
 JobResult analyse(const JobSpec& spec, const DirectShearResult& run,
                   const WindowRecorder* window = nullptr);
 
-// {"columns": {name: [values...]}, "units": {name: unit}} in physics.md §7 column order.
+// {"columns": {name: [values...]}, "units": {name: unit}} in MODEL.md §9 column order.
 nlohmann::json curves_json(const CurveTable& table);
 // CSV with a header row naming each column and its unit, e.g. `displacement_mm`; undefined
 // values are empty cells.

@@ -176,12 +176,12 @@ int main(int argc, char** argv) {
                static_cast<long long>(grow_steps), prep_s, w.last_step().max_overlap_ratio,
                w.last_step().kinetic_energy);
 
-  Material shear;  // physics.md §1 defaults: mu 0.5 / 0.9, damping ratios 1
+  Material shear;  // MODEL.md §2.2 defaults: mu 0.5 / 0.9, damping ratios 1
   shear.rolling_friction = o.rolling;
   shear.friction = o.friction;
   w.set_material(shear);
   // Shear at inertial number I = gamma_dot d50 sqrt(rho / sigma) = 1e-3 with gamma_dot = v /
-  // h_band, h_band = 10 d50 (physics.md §3.1).
+  // h_band, h_band = 10 d50 (MODEL.md §5.4).
   const double d50 = 0.7e-3, v = 1e-3 * 10.0 * d50 / (d50 * std::sqrt(shear.density / stress));
   w.walls().bodies()[1].velocity = {v, 0.0};
   w.run(1000);  // warm-up: the shear front starts, the lists settle

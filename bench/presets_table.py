@@ -26,7 +26,7 @@ COLUMNS = [
 ]
 
 
-# The paper's Table 1 relative densities (%), physics.md §1: the order the presets' Dr should keep.
+# The paper's Table 1 relative densities (%), MODEL.md §2.3: the order the presets' Dr should keep.
 TABLE1_DR = {"A": 112, "B": 118, "C": 82, "D": 89, "E": 80, "F": 96, "G": 65, "H": 87, "I": 53,
              "J": 46, "K": 46}
 

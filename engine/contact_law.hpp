@@ -1,6 +1,6 @@
 // The contact force law as small stateless functions, read as a pipeline (after LAMMPS GRANULAR):
 // Hertz normal -> normal dashpot -> no-tension clamp -> Mindlin tangential spring + dashpot ->
-// Coulomb limit -> rolling spring + dashpot -> rolling limit. physics.md §2.1, §2.4.
+// Coulomb limit -> rolling spring + dashpot -> rolling limit. MODEL.md §3.1-§3.4.
 #pragma once
 
 #include <algorithm>
@@ -29,8 +29,8 @@ struct ContactForce {
 
 // Caps spring + dashpot at `limit` (Coulomb for forces, mu_r R* Fn for rolling moments). On
 // slip the stored spring takes the capped total, so the dashpot acts inside the limit and a
-// contact that stops slipping holds the limit (physics.md §2.1: "dashpot inside the Coulomb
-// limit"; the same rule for the rolling spring, Ai et al. 2011 model C).
+// contact that stops slipping holds the limit (MODEL.md §3.3: the dashpot acts inside the
+// Coulomb limit; the same rule for the rolling spring, Ai et al. 2011 model C).
 // Written without branches (selects) so that a loop over contacts can be vectorised.
 inline double cap_spring_dashpot(double& spring, double dashpot, double limit) {
   const double total = spring + dashpot;
@@ -46,7 +46,7 @@ inline double cap_spring_dashpot(double& spring, double dashpot, double limit) {
 // passed in so that a caller can compute them for many contacts in one independent pass.
 // Frictional = false (a friction coefficient of 0, e.g. the frictionless consolidation of the
 // dense presets) keeps no tangential history: the Coulomb limit is 0, so the force is 0 whatever
-// the spring would hold (physics.md §2.1).
+// the spring would hold (MODEL.md §3.2).
 template <bool Frictional = true>
 inline ContactForce hertz_mindlin_at(const ContactCoefficients& c, const ContactKinematics& k,
                                      double a, double damp, double dt, double& ft_spring) {
@@ -73,7 +73,7 @@ inline ContactForce hertz_mindlin(const ContactCoefficients& c, const ContactKin
   return hertz_mindlin_at<Frictional>(c, k, a, std::sqrt(k.m_star * a), dt, ft_spring);
 }
 
-// Rolling resistance, elastic–plastic spring–dashpot (Ai et al. 2011 model C), physics.md §2.4.
+// Rolling resistance, elastic–plastic spring–dashpot (Ai et al. 2011 model C), MODEL.md §3.4.
 // w_rel = omega_first - omega_second; returns the moment on the first body (the second gets -M).
 // kt is the tangential stiffness (k_r = kt R*^2); i_roll the equivalent rolling inertia I_r.
 inline double rolling_moment_with(const ContactCoefficients& c, double r_star, double kt, double fn,

@@ -1,5 +1,5 @@
 // World::contact_samples: the contact forces of the current state, for the window measurements
-// (physics.md §5.1, §5.4). The same contact law as the step (contact_law.hpp) evaluated with a
+// (MODEL.md §7.1, §7.4). The same contact law as the step (contact_law.hpp) evaluated with a
 // zero time increment, so the tangential springs are those the last step left and nothing in
 // the world changes.
 #include <cmath>

@@ -75,19 +75,12 @@ WorldConfig world_config(const DirectShearSetup& s) {
   return c;
 }
 
-// Servo of the top platen (physics.md §3.2): v = g (sigma - target) and a spin servo to zero net
-// moment, w = g_r M, with k_rot ~ L^2 / 12 times the platen's contact response for contacts
-// spread along it. physics.md's gain g = alpha A / (sum kn dt) counts only the springs; but a
-// platen moving at v also loads its contacts through their dashpots by sum c_n v, which at damping
-// ratio 1 is ~50x the springs' sum kn v dt, and with that gain the servo flips sign every step
-// (measured: the stress locked 2 % off target, the platen dithering at its speed cap). So the gain
-// counts both, g = alpha A / (sum kn dt + sum c_n). That proportional gain alone lags a dilating
-// specimen (measured: 115 kPa for a 100 kPa target after 2 mm of shear), so an integral term
-// supplies the steady velocity: v = g (e + sum e / n_i). Measured on a 22 x 14 mm box (preset D,
-// 3 mm of shear), records after 0.2 mm outside 2 % of the target, of 57: n_i = 1000 steps: 15
-// (seed 1); 300: 3, 6, 13 (seeds 1-3); 100: 1, 3, 0; 50: 0, 0, 0, 0, 0 (seeds 1-5, largest
-// deviation 1.4 %); alpha >= 2 diverges. [choice] alpha 0.5, n_i = 50 steps.
-// Speeds are capped at 1e-4 d50 of travel per step; the integral is held within the cap.
+// Servo of the top platen (MODEL.md §5.3): v = g (e + sum e / n_i), g = alpha A / (sum kn dt +
+// sum c_n), and a spin servo to zero net moment of the same form with k_rot ~ L^2 / 12. The
+// gain counts the dashpots too (with the springs alone it flips sign every step) and the
+// integral term carries a dilating specimen's steady velocity; MODEL.md §5.3 has the measured
+// choice of alpha 0.5 and n_i = 50 steps. Speeds are capped at 1e-4 d50 of travel per step; the
+// integral is held within the cap.
 class PlatenServo {
  public:
   explicit PlatenServo(const DirectShearSetup& s) : s_(s), area_(s.box_length * s.thickness) {}
@@ -138,7 +131,7 @@ Material consolidation_material(const DirectShearSetup& s) {
   return with_friction(s.material, s.consolidation_friction);
 }
 
-// Mean unbalanced force over mean contact force (physics.md §3 step 2).
+// Mean unbalanced force over mean contact force (MODEL.md §5.2).
 double unbalanced_ratio(const World& w) {
   const Particles& p = w.particles();
   double sum = 0.0;
@@ -208,7 +201,7 @@ struct Plateau {
   }
 };
 
-// Stages 1 and 2 (physics.md §3): generation by radius expansion and consolidation under the
+// Stages 1 and 2 (MODEL.md §5.1, §5.2): generation by radius expansion and consolidation under the
 // servo. Returns false when cancelled; the world is left at consolidation's end, still damped.
 template <class Report>
 bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,

@@ -1,8 +1,8 @@
-// The direct shear test scene (physics.md §1, §3): a box of two halves with sawtooth platens,
+// The direct shear test scene (MODEL.md §2, §5): a box of two halves with sawtooth platens,
 // generation by radius expansion, consolidation under a servo-controlled top platen, the friction
 // switch, and shearing of the lower half with records of the boundary forces.
 //
-// Geometry (physics.md conventions): x to the right, y up, origin at the left end of the shear
+// Geometry (MODEL.md §1, §2.1): x to the right, y up, origin at the left end of the shear
 // plane. The upper box (side walls at x = 0 and x = L above y = 0, with a flange on the right at
 // y = 0) is fixed; the top platen (a sawtooth, teeth pointing down) moves vertically and rotates
 // under the servo; the lower box (side walls at x = u and x = L + u below y = 0, a flange on the
@@ -63,7 +63,7 @@ struct DirectShearSetup {
   // [choice] Area fraction the particle count is chosen for (the consolidated specimen then fills
   // about the box height): N = phi L H / mean disk area.
   double target_area_fraction = 0.82;
-  // Equilibrium criterion of consolidation (physics.md §3 step 2): stress within 1 % of target
+  // Equilibrium criterion of consolidation (MODEL.md §5.2): stress within 1 % of target
   // and mean unbalanced force / mean contact force below 1e-3, held for `hold_steps` steps.
   double equilibrium_stress_tolerance = 0.01;
   double equilibrium_unbalanced_ratio = 1e-3;
@@ -80,7 +80,7 @@ struct DirectShearSetup {
   double plateau_height_change = 1e-4;
   double plateau_unbalanced_ratio = 1e-2;
   std::int64_t max_consolidation_steps = 3'000'000;
-  double servo_gain = 0.5;             // alpha of physics.md §3.2
+  double servo_gain = 0.5;             // alpha of MODEL.md §5.3
   double servo_integral_steps = 50.0;  // integral time constant of the platen servo (steps)
   // [choice] A record whose energy residual exceeds this fraction of the work done so far (or of
   // the kinetic + elastic energy at the first record, early on) stops the run as numerically
@@ -105,7 +105,7 @@ struct PreparationFrictions {
 };
 PreparationFrictions preparation_frictions(double p);
 
-// One record of the shearing stage (physics.md §4): forces on the bodies, platen motion.
+// One record of the shearing stage (MODEL.md §5.5, §6): forces on the bodies, platen motion.
 struct ShearRecord {
   // Forces and the coordination number are means over the steps since the previous record.
   double displacement;           // u (unit: m)
@@ -125,7 +125,7 @@ struct ShearRecord {
 // of kinetic + elastic energy minus what was dissipated (docs/NUMERICS.md §8).
 double energy_residual(const ShearRecord& first, const ShearRecord& q);
 
-// Particle state at a requested displacement, with the marked columns (physics.md §3 step 3).
+// Particle state at a requested displacement, with the marked columns (MODEL.md §5.4).
 struct ShearSnapshot {
   double displacement;  // (unit: m)
   std::vector<double> x, y, theta;

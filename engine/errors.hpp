@@ -7,7 +7,7 @@
 
 namespace shearbox {
 
-// physics.md §2.5: a run whose step exceeds the stable bound, or whose state blows up, stops with
+// MODEL.md §4.4: a run whose step exceeds the stable bound, or whose state blows up, stops with
 // an error naming the quantity, its value, the limit it broke and the step at which it happened.
 class NumericalInstability : public std::runtime_error {
  public:

@@ -42,8 +42,8 @@ double damped_critical_step(const Material& m, double mass, double k) {
   //  - normal, a pair of smallest disks: m_eff = m* = m / 2, z = beta_n;
   //  - tangential with rolling, same pair: 1/m_eff = 1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j = 6/m,
   //    z = beta_t sqrt(m* / m_eff) = beta_t sqrt(3).
-  // Undamped this is sqrt(2 m / k) and 2 sqrt(m / (6 k)); the bare 2 sqrt(m / k) of physics.md
-  // §2.5 is larger than both, and with beta = 1 about 9x larger than the tangential bound.
+  // Undamped this is sqrt(2 m / k) and 2 sqrt(m / (6 k)); the usual bare 2 sqrt(m / k)
+  // (MODEL.md §4.2) is larger than both, and with beta = 1 about 9x the tangential bound.
   const double bn = m.damping_ratio_normal, bt = m.damping_ratio_shear * std::sqrt(3.0);
   const double normal = std::sqrt(2.0 * mass / k) * (std::sqrt(1.0 + bn * bn) - bn);
   const double tangential = 2.0 * std::sqrt(mass / (6.0 * k)) * (std::sqrt(1.0 + bt * bt) - bt);

@@ -19,7 +19,7 @@ struct Material {
 };
 
 // Coefficients of one kind of contact (particle–particle or particle–wall), precomputed so the
-// contact loop multiplies instead of dividing. physics.md §2.1 (pairs) and §2.2 (walls).
+// contact loop multiplies instead of dividing. MODEL.md §3.1 (pairs) and §3.5 (walls).
 struct ContactCoefficients {
   double kn_coef = 0.0;  // kn = kn_coef * sqrt(R* delta), kn_coef = 2 E*
   double kt_coef = 0.0;  // kt = kt_coef * sqrt(R* delta), kt_coef = 8 G*

@@ -1,6 +1,6 @@
 // Broad phase: a cell grid that builds Verlet lists with a skin (particle pairs and particle–wall
 // features), rebuilt only when something has moved far enough to make the lists stale. Contact
-// history lives beside the list entries and is carried across rebuilds (physics.md §2.1: history
+// history lives beside the list entries and is carried across rebuilds (MODEL.md §3.6: history
 // persists while a pair stays in contact).
 #pragma once
 

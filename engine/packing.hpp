@@ -1,4 +1,4 @@
-// Specimen generation by radius expansion (physics.md §3 step 1): disks placed without overlap at
+// Specimen generation by radius expansion (MODEL.md §5.1): disks placed without overlap at
 // a reduced size, then grown inside their walls until a target stress is reached.
 #pragma once
 

@@ -1,5 +1,5 @@
 // The disks, as contiguous arrays (one per quantity): the contact and integration passes stream
-// through them. Disks have out-of-plane thickness b: m = rho pi r^2 b, I = m r^2 / 2 (physics.md).
+// through them. Disks have out-of-plane thickness b: m = rho pi r^2 b, I = m r^2 / 2 (MODEL.md §1).
 #pragma once
 
 #include <cstddef>

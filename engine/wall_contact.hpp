@@ -20,7 +20,7 @@ struct WallContactFrame {
 };
 
 // (gdx, gdy): the feature's closest point relative to the disk's centre, owned and within the
-// radius. The wall's velocity at the contact point includes its rotation (physics.md §2.2);
+// radius. The wall's velocity at the contact point includes its rotation (MODEL.md §3.5);
 // R* = r and m* = m against a rigid wall. The body's pose and motion come as plain numbers (px,
 // py its reference point, bvx, bvy, bw its velocity and spin) so that the wall law can gather
 // them per contact from small arrays; the overload below takes the body and the feature.

@@ -1,7 +1,7 @@
 // Rigid wall bodies made of polylines (sawtooth platens, the lateral walls of the box halves).
 //
 // Design note. A disk touches a segment at the closest point on it, end points included
-// (physics.md §2.2). Treating each segment on its own would give a disk sitting on a tooth tip two
+// (MODEL.md §3.5). Treating each segment on its own would give a disk sitting on a tooth tip two
 // contacts (one per flank, both at the shared vertex), doubling the tip's stiffness. So a polyline
 // is split into *features*: the open interior of each segment (a face) and each vertex. A face
 // contact exists only when the closest point is strictly inside the segment; a vertex contact only

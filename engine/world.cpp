@@ -89,7 +89,7 @@ template <bool Applied, bool Damped>
       fyi -= alpha * std::abs(fyi) * (vy0 > 0.0 ? 1.0 : (vy0 < 0.0 ? -1.0 : 0.0));
       tqi -= alpha * std::abs(tqi) * (w0 > 0.0 ? 1.0 : (w0 < 0.0 ? -1.0 : 0.0));
     }
-    // Semi-implicit Euler (physics.md §2.3): velocities first, then positions with them.
+    // Semi-implicit Euler (MODEL.md §4.1): velocities first, then positions with them.
     const double vxi = vx0 + fxi * inv_mass[i] * dt;
     const double vyi = vy0 + fyi * inv_mass[i] * dt;
     const double wi = w0 + tqi * inv_inertia[i] * dt;
@@ -140,7 +140,8 @@ World::World(const WorldConfig& config, const Material& material)
   if (!(config.domain_hi.x > config.domain_lo.x && config.domain_hi.y > config.domain_lo.y))
     throw InvalidSetup("domain_hi must exceed domain_lo in x and y");
   // Up to 2 so that studies can step past the bound on purpose (bench/timestep_heating
-  // reproduces physics.md's step this way); requests are held to a stricter range by api/.
+  // reproduces the usual 2 sqrt(m / k) step this way, MODEL.md §4.2); requests are held to a
+  // stricter range by api/.
   if (!(config.time_step.safety > 0.0 && config.time_step.safety <= 2.0))
     throw InvalidSetup("time_step.safety must lie in (0, 2]");
   if (config.threads < 1 || config.threads > 64) throw InvalidSetup("threads must lie in [1, 64]");
@@ -464,7 +465,7 @@ void World::forces(int t) {
   std::fill(p.torque.begin() + begin, p.torque.begin() + end, 0.0);
   s.d_normal = s.d_tangential = s.d_rolling = 0.0;
   // Rolling, energy tracking and friction are compile-time switches of the contact loops: off
-  // means the code is not there (physics.md §2.4: no cost when rolling is off; no tangential
+  // means the code is not there (MODEL.md §3.4: no cost when rolling is off; no tangential
   // history without friction).
   if (rolling_) {
     if (energy_on_)
@@ -553,7 +554,7 @@ void World::pair_forces(int t) {
       const std::uint32_t j = other[k];
       const double dx = x[j] - xi, dy = y[j] - yi, rs = ri + r[j];
       const double d2 = dx * dx + dy * dy;
-      if (d2 >= rs * rs) {  // apart: the history ends with the contact (physics.md §2.1)
+      if (d2 >= rs * rs) {  // apart: the history ends with the contact (MODEL.md §3.6)
         ft[k] = 0.0;
         if constexpr (Rolling) mr[k] = 0.0;
         continue;
@@ -807,7 +808,7 @@ double World::kinetic_energy() const {
 
 double World::elastic_energy() const {
   // Hertz: U = (8/15) E* sqrt(R*) delta^(5/2) = (2/5) fn_el delta; Mindlin spring s^2 / (2 kt);
-  // rolling spring m^2 / (2 kr), kr = kt R*^2 (physics.md §2.1, §2.4).
+  // rolling spring m^2 / (2 kr), kr = kt R*^2 (MODEL.md §3.4, §8).
   if (stale_) return 0.0;
   const Particles& p = particles_;
   double e = 0.0;

@@ -4,9 +4,9 @@
 //   1. broad phase  - rebuild the Verlet lists if anything moved more than the skin allows;
 //   2. contacts     - particle pairs, then particle–wall features, each a Hertz–Mindlin pipeline
 //                     (contact_law.hpp) that accumulates forces, torques and wall-body loads;
-//   3. checks       - time step against the stable bound, overlaps (physics.md §2.5);
-//   4. integrate    - semi-implicit Euler for translation and rotation (§2.3), wall poses;
-//   5. time step    - the next dt from the current largest stiffness (§2.5).
+//   3. checks       - time step against the stable bound, overlaps (MODEL.md §4.4);
+//   4. integrate    - semi-implicit Euler for translation and rotation (MODEL.md §4.1), wall poses;
+//   5. time step    - the next dt from the current largest stiffness (MODEL.md §4.2).
 // With threads > 1 each thread owns a block of particle rows in pass 2 and adds into their force
 // arrays; shares for partners in later threads' rows go to a spill buffer that pass 4 adds in
 // thread order (docs/NUMERICS.md §6), so results do not depend on timing.
@@ -28,10 +28,10 @@ namespace shearbox {
 
 struct TimeStepConfig {
   // dt = safety * dt_c, dt_c the stability bound of the stiffest damped mode (normal, or
-  // tangential with rolling) of the smallest disks at the largest stiffness k_max. physics.md
-  // §2.5 writes dt_c = 2 sqrt(m_min / k_max) with safety 0.2; with its damping ratios of 1 that is
+  // tangential with rolling) of the smallest disks at the largest stiffness k_max (MODEL.md
+  // §4.2). The usual dt_c = 2 sqrt(m_min / k_max) with safety 0.2 is, at damping ratios of 1,
   // 1.8x the real bound of the tangential mode and heats a sheared packing ~100-fold in kinetic
-  // energy (docs/NUMERICS.md). [choice] 0.5 of the damped bound.
+  // energy (docs/NUMERICS.md §1). [choice] 0.5 of the damped bound.
   double safety = 0.5;
   // > 0: use this step (unit: s) instead, and stop with numerical_instability if it exceeds dt_c.
   double fixed = 0.0;
@@ -40,9 +40,9 @@ struct TimeStepConfig {
   double reference_overlap_ratio = 0.01;
 };
 
-// Thresholds past which a run is declared unstable (physics.md §2.5). [choice] values.
+// Thresholds past which a run is declared unstable (MODEL.md §4.4). [choice] values.
 struct InstabilityLimits {
-  // Overlap / smaller radius. [choice] 1.0, not physics.md's 0.5: at its default thickness
+  // Overlap / smaller radius. [choice] 1.0, not the usual 0.5: at its default thickness
   // b = 1 m (3D Hertz on 2D disks, as PFC2D) force chains press the smallest disks of preset D
   // to 0.44 of their radius at 100 kPa (measured), ~0.9 expected at 300 kPa: large but physical,
   // reported as max_overlap_ratio. At 1.0 a small disk's centre reaches its neighbour's surface
@@ -54,10 +54,10 @@ struct InstabilityLimits {
 };
 
 struct WorldConfig {
-  double thickness = 1.0;  // out-of-plane thickness b (unit: m); physics.md default 1 m, as PFC2D
+  double thickness = 1.0;  // out-of-plane thickness b (unit: m); 1 m as PFC2D, MODEL.md §1
   Vec2 domain_lo{-1.0, -1.0};  // a particle outside [lo, hi] stops the run (unit: m)
   Vec2 domain_hi{1.0, 1.0};
-  Vec2 gravity;                // (unit: m/s^2); physics.md §2.3 default 0
+  Vec2 gravity;                // (unit: m/s^2); default 0 (MODEL.md §2.2)
   double local_damping = 0.0;  // non-viscous local damping alpha (PFC); 0 = off
   // Verlet skin (unit: m). 0 picks 0.2 x the mean radius at the first build.
   double skin = 0.0;

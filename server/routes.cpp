@@ -493,7 +493,7 @@ void Service::build_routes() {
          for (const auto& [name, value] : params.items()) {
            json entry = {{"value", value},
                          {"unit", units.is_object() ? units.value(name, "") : ""}};
-           // Where a value was taken at a point of the test, say where (physics.md §4); the
+           // Where a value was taken at a point of the test, say where (MODEL.md §6); the
            // critical values are means over a window, given by where it began.
            const bool peak = name.rfind("peak_", 0) == 0 && name != "peak_displacement_mm" &&
                              name != "peak_vertical_displacement_mm";

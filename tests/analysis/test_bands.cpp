@@ -1,4 +1,4 @@
-// physics.md §5.5: a synthetic strain field with a band of known angle and thickness.
+// MODEL.md §7.5: a synthetic strain field with a band of known angle and thickness.
 #include <doctest/doctest.h>
 
 #include <cmath>

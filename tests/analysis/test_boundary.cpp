@@ -1,4 +1,4 @@
-// The boundary's critical state (physics.md §4): the criterion's window when the dilation rate has
+// The boundary's critical state (MODEL.md §6): the criterion's window when the dilation rate has
 // fallen below the threshold, the last 2 mm otherwise ("end_of_test"), never empty.
 #include <doctest/doctest.h>
 

@@ -1,4 +1,4 @@
-// physics.md §5.3: angles from constructed stress and strain-increment tensors.
+// MODEL.md §7.3: angles from constructed stress and strain-increment tensors.
 #include <doctest/doctest.h>
 
 #include <cmath>

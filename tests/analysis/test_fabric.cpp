@@ -1,4 +1,4 @@
-// physics.md §5.4: contacts sampled from known E(theta), fn(theta), fs(theta) give back the
+// MODEL.md §7.4: contacts sampled from known E(theta), fn(theta), fs(theta) give back the
 // coefficients, and the stress rebuilt from them matches the direct average of eq. 1.
 #include <doctest/doctest.h>
 

@@ -1,4 +1,4 @@
-// physics.md §5.2: the mesh-free strain of a real packing under motions with known strain.
+// MODEL.md §7.2: the mesh-free strain of a real packing under motions with known strain.
 #include <doctest/doctest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// physics.md §5.1: the window stress of eq. 1 and principal values, against tensors built by hand.
+// MODEL.md §7.1: the window stress of eq. 1 and principal values, against tensors built by hand.
 #include <doctest/doctest.h>
 
 #include <cmath>

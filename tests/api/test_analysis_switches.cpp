@@ -1,4 +1,4 @@
-// physics.md §8: an analysis switched off is not computed and leaves no output; switched on,
+// MODEL.md §10: an analysis switched off is not computed and leaves no output; switched on,
 // its outputs appear under the §7 names. The boundary results do not depend on the switches.
 #include <doctest/doctest.h>
 

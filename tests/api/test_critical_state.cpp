@@ -1,4 +1,4 @@
-// A succeeded result always has a critical state (physics.md §4): a run too short for the
+// A succeeded result always has a critical state (MODEL.md §6): a run too short for the
 // criterion reports its end of test, for the boundary's φds and the window's φps alike.
 #include <doctest/doctest.h>
 

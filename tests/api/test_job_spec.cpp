@@ -1,5 +1,5 @@
 // The job spec: defaults, presets, overrides, and each kind of bad input rejected with the field
-// named as a JSON pointer (physics.md §8).
+// named as a JSON pointer (MODEL.md §10).
 #include <doctest/doctest.h>
 
 #include <algorithm>

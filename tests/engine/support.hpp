@@ -9,7 +9,7 @@
 
 namespace shearbox::test {
 
-// Grain material of physics.md §1 with friction and damping chosen per test.
+// Grain material of MODEL.md §2.2 with friction and damping chosen per test.
 inline Material glass(double friction = 0.5, double damping = 0.0) {
   Material m;
   m.friction = friction;

@@ -1,5 +1,5 @@
 // Analytic benchmarks of the Hertz–Mindlin contact after Chung & Ooi (2011), with the disk masses
-// the engine uses (m = rho pi r^2 b). physics.md §2.1, §2.2.
+// the engine uses (m = rho pi r^2 b). MODEL.md §3.1, §3.5.
 #include <doctest/doctest.h>
 
 #include <algorithm>

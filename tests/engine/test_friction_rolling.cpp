@@ -1,4 +1,4 @@
-// Coulomb friction and rolling resistance (physics.md §2.1, §2.4).
+// Coulomb friction and rolling resistance (MODEL.md §3.2-§3.4).
 #include <doctest/doctest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Numerical stability (physics.md §2.5): a loaded dense packing at the default safety factor runs
+// Numerical stability (MODEL.md §4.4): a loaded dense packing at the default safety factor runs
 // 10^5 steps with bounded energy; a step forced above the stable bound, a blown-up state, an
 // excessive overlap each stop the run with numerical_instability naming the quantity. Two runs
 // with one seed are bit-identical.
@@ -21,10 +21,10 @@ using namespace shearbox::test;
 namespace {
 constexpr double kSide = 0.014;  // m
 constexpr std::size_t kCount = 400;
-constexpr double kRmin = 0.175e-3, kRmax = 0.525e-3;  // diameters 0.35–1.05 mm (physics.md §1)
+constexpr double kRmin = 0.175e-3, kRmax = 0.525e-3;  // diameters 0.35–1.05 mm (MODEL.md §2.2)
 
 Material shear_material() {
-  Material m;  // physics.md §1 defaults: mu 0.5 / 0.9, damping ratios 1.0
+  Material m;  // MODEL.md §2.2 defaults: mu 0.5 / 0.9, damping ratios 1.0
   m.rolling_friction = 0.1;
   return m;
 }

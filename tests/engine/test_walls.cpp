@@ -1,5 +1,5 @@
 // Polyline walls: one contact at a convex vertex (tooth tip), one per flank in a concave valley,
-// end points of lone segments, moving bodies and their load accumulation. physics.md §2.2.
+// end points of lone segments, moving bodies and their load accumulation. MODEL.md §3.5.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -16,7 +16,7 @@ constexpr double kR = 0.5e-3;
 // One short fixed step: forces at the placed overlap.
 WorldConfig config() { return small_world(1e-8); }
 
-// Hertz force of a disk on a rigid wall at overlap delta (physics.md §2.2: R* = r, E*_wall).
+// Hertz force of a disk on a rigid wall at overlap delta (MODEL.md §3.5: R* = r, E*_wall).
 double hertz_wall(const Material& m, double delta) {
   const double e_star = youngs_modulus(m) / (1.0 - m.poisson * m.poisson);
   return 4.0 / 3.0 * e_star * std::sqrt(kR) * std::pow(delta, 1.5);
