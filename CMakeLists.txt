@@ -27,7 +27,8 @@ find_package(spdlog REQUIRED)
 find_package(doctest REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Debian's cpp-httplib is a compiled shared library with only a pkg-config file; its cflags carry
-# the OpenSSL/zlib/brotli macros the library was built with (../shared/notes/service-pitfalls.md).
+# the OpenSSL/zlib/brotli macros the library was built with, and compiling without them gives a
+# Request/Response layout different from the library's.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # Warnings and flags shared by every target of the project.
@@ -62,7 +63,7 @@ endif()
 #   suggest -O1 for run time, which is the engine's, and the engine keeps -O2);
 # - -O2 kept for the targets that carry the property SHEARBOX_HOT (the engine, the analyses and
 #   engine_tests), where the suite spends its run time. Measured side by side on the two cores
-#   (2026-12-16): the scene and cache tests ran in the same time with the rest at -O0 (184 s
+#   of the Xeon Skylake-SP: the scene and cache tests ran in the same time with the rest at -O0 (184 s
 #   against 180 s, 92 s against 92 s), engine_tests did not (tests/CMakeLists.txt).
 if(SHEARBOX_SANITIZE OR SHEARBOX_TSAN)
   target_compile_options(shearbox_flags INTERFACE -g1
@@ -72,7 +73,7 @@ endif()
 # Unity builds for the targets whose compile time is the headers' (cpp-httplib, nlohmann-json,
 # spdlog, doctest), not their own code: each source re-parsed them and re-instantiated the same
 # json templates. Batches of 6, so the service's 12 sources still make two jobs for the two cores.
-# Measured 2026-12-16, Release: the service's sources took 79 CPU-s as two unity files against
+# Measured on the Xeon Skylake-SP, Release: the service's sources took 79 CPU-s as two unity files against
 # ~140 CPU-s one by one. Not for the engine or the analyses: their files are few and their own
 # code is the compile time, and the engine's object code stays as it was measured. Off with
 # -DSHEARBOX_UNITY=OFF (for editing one service file and rebuilding only it).

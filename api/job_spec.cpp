@@ -386,9 +386,8 @@ JobSpec parse_job_spec(const json& request, const JobLimits& limits) {
 }
 
 JobSpec parse_stored_job_spec(json stored, const JobLimits& limits) {
-  // A spec normalised before numerics.shear_time_step_safety existed (2026-12-15) has no such
-  // key, and its shearing stage ran at time_step_safety: say so, or it would shear at the
-  // current default.
+  // A spec normalised before numerics.shear_time_step_safety existed has no such key, and its
+  // shearing stage ran at time_step_safety: say so, or it would shear at the current default.
   if (stored.is_object() && stored.contains("numerics") && stored["numerics"].is_object() &&
       !stored["numerics"].contains("shear_time_step_safety"))
     stored["numerics"]["shear_time_step_safety"] = nullptr;
@@ -509,8 +508,8 @@ Hertz hertz(double kn_coef, double r_star, double force) {
 // - the largest stiffness, which with the smallest disk's mass sets the engine's step
 //   (World::critical_time_step): the largest disk against a platen or wall, whose E* is twice a
 //   pair's and R* the disk's radius. At preset D it is 1.9e7 N/m, 2.9x the pair of smallest disks
-//   (6.6e6) that this estimate used until 2026-12-17, which made the shearing steps 0.58x the
-//   run's. Now 0.99x at D and 0.71-1.08x over presets A-K (22 x 14 mm box, docs/SERVICE.md;
+//   (6.6e6), which would put the estimated shearing steps at 0.58x the run's. With it the
+//   estimate is 0.99x at D and 0.71-1.08x over presets A-K (22 x 14 mm box, docs/SERVICE.md;
 //   short at 15-50 kPa, where the engine's largest stiffness stays near D's 1.9e7 N/m: the
 //   largest force does not scale with sigma there, why was not measured); the scene test holds
 //   D within 5 %. The engine's stiffness floor is taken too, as the engine does.

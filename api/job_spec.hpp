@@ -153,9 +153,9 @@ double inertial_number_of(const JobSpec& spec);
 // submission check that refuses specimens the engine cannot hold.
 double estimated_overlap_ratio(const JobSpec& spec);
 // Steps of generation and consolidation together, which end on a criterion: 0.49e5 for preset
-// D on the 44 x 28 mm box and 0.79e5 at full size (2026-12-17: the run's steps less its
-// displacement over the box speed times its reported step); an earlier note here gave
-// 0.3-1.5e5 over the presets. The run-time limit takes the bound, the eta the typical figure.
+// D on the 44 x 28 mm box and 0.79e5 at full size (the run's steps less its displacement over
+// the box speed times its reported step); an earlier estimate gave 0.3-1.5e5 over the presets.
+// The run-time limit takes the bound, the eta the typical figure.
 constexpr double kPrepStepsBound = 2e5;
 constexpr double kPrepStepsTypical = 1e5;
 // Preparations a run makes: one, or up to the engine's max_preparation_tries for a target

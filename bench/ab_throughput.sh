@@ -6,7 +6,7 @@
 #       --particles 10000 --threads 1 --steps 3000 --state /tmp/p10k.state
 #
 # Runs PAIRS (even) pairs back to back, the two builds in alternating order (old first in odd
-# pairs, new first in even ones). On the Skylake-SP machine of 2026-12-16, in two of four
+# pairs, new first in even ones). On the Xeon Skylake-SP, in two of four
 # comparisons, the first run of a back-to-back pair was the faster by ~6 % whichever build it was
 # (docs/BENCHMARKS.md), so an A/B in one order can measure the order as much as the change; the
 # two orders' medians are printed apart, and a change is seen only if both agree. Pass --state FILE so every run shears

@@ -47,8 +47,8 @@ target_link_libraries(scene_tests PRIVATE shearbox_api shearbox_flags shearbox_d
 add_test(NAME scene_tests COMMAND scene_tests)
 # The longest test (22 s in Release, 172-199 s under ASan+UBSan) starts first. A clean clone has no
 # ctest cost data, so ctest ran in declaration order and began scene_tests near the end: CI's ASan
-# suite ended with it running alone, one slot idle for 28 s (2026-12-16: twice the 524 s wall less
-# the 1021 s of test times). COST orders only that first run; later runs use the measured times.
+# suite ended with it running alone, one slot idle for 28 s (twice the 524 s wall less the
+# 1021 s of test times). COST orders only that first run; later runs use the measured times.
 # With it, the next CI's tail was server_crash_rounds instead (36 idle slot-s: no gain yet).
 set_tests_properties(scene_tests PROPERTIES COST 1000)
 shearbox_test(cache_tests scene/test_specimen_cache.cpp)
