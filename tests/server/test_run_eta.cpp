@@ -105,8 +105,8 @@ TEST_CASE("eta: while shearing, the stage's own pace gives the time left") {
 
 TEST_CASE("eta: a specimen from the cache is timed by its shearing alone") {
   // No generation or consolidation run: the step counter jumps to the stored specimen's count
-  // between the first two reports, and that jump is no step rate. Under the old fixed stage
-  // shares (shearing 60 % of a run after 35 % of it) the eta half way was 0.27 of the stage's
+  // between the first two reports, and that jump is no step rate. With fixed stage shares
+  // (shearing 60 % of a run after 35 % of it) the eta half way would be 0.27 of the stage's
   // time, against 0.5 left. At 20 000 steps/s the first 2 000 shearing steps take 0.1 s, too
   // short to time; from 4 000 steps on, the stage's rate, then its pace past 2 %.
   const std::int64_t shear = 1000000;
