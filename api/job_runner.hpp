@@ -1,5 +1,6 @@
 // The one path from a validated job spec to its stored result, shared by `shearbox run` and the
-// service's workers (api.md: "the server and the command line share one code path").
+// service's workers (one code path for the server and the command line: what one accepts the
+// other accepts).
 #pragma once
 
 #include <optional>

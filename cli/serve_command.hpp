@@ -1,4 +1,4 @@
-// `shearbox serve`: the HTTP service (api.md) until SIGTERM/SIGINT.
+// `shearbox serve`: the HTTP service (docs/SERVICE.md) until SIGTERM/SIGINT.
 #pragma once
 
 namespace shearbox {

@@ -1,4 +1,5 @@
--- Jobs: one row per submitted job, written before 201 is sent (api.md "Nothing is lost").
+-- Jobs: one row per submitted job, written before 201 is sent (docs/SERVICE.md: nothing is
+-- lost).
 -- seq is the history order (newest first) and the pagination key: AUTOINCREMENT never reuses a
 -- value, so a cursor "seq < n" neither repeats nor skips rows while new jobs arrive.
 CREATE TABLE jobs (

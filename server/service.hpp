@@ -1,4 +1,5 @@
-// `shearbox serve`: the HTTP service of api.md on cpp-httplib, over the job store (SQLite) and
+// `shearbox serve`: the HTTP service (docs/SERVICE.md) on cpp-httplib, over the job store
+// (SQLite) and
 // the job manager (queue + workers). One route table drives the routing, the 405 answers and
 // the OpenAPI document, so the document lists exactly what is served.
 #pragma once
