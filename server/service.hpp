@@ -1,7 +1,6 @@
 // `shearbox serve`: the HTTP service (docs/SERVICE.md) on cpp-httplib, over the job store
-// (SQLite) and
-// the job manager (queue + workers). One route table drives the routing, the 405 answers and
-// the OpenAPI document, so the document lists exactly what is served.
+// (SQLite) and the job manager (queue + workers). One route table drives the routing, the 405
+// answers and the OpenAPI document, so the document lists exactly what is served.
 #pragma once
 
 #include <atomic>

@@ -1,5 +1,6 @@
 // The HTTP contract (docs/SERVICE.md, the OpenAPI document) against the real service and
-// database, with a scripted engine so that busy workers, full queues and cancellation are under the test's control.
+// database, with a scripted engine so that busy workers, full queues and cancellation are
+// under the test's control.
 #include <set>
 
 #include "server/sqlite.hpp"
