@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Paired error of the numerical settings (docs/BENCHMARKS.md, "Paired error").
+"""Paired error of the numerical settings (docs/BENCHMARKS.md, "Run time against error").
 
 The one-at-a-time study (error_study.py) compares runs on different specimens, and the specimen
 scatter (~2 degrees at its box size) hides any error below that. Here every setting shears the

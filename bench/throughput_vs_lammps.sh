@@ -85,7 +85,7 @@ side_by_side() {  # side_by_side N STEPS -> "ours lammps", one thread and one ra
   echo "$a $b"
 }
 
-# Which machine: the ratio depends on the processor (docs/BENCHMARKS.md, "On another machine").
+# Which machine: the ratio depends on the processor (docs/BENCHMARKS.md, "Machines and method").
 echo "# $(date -u +%F) $(lscpu | sed -n 's/^Model name: *//p')" \
   "($(awk -F': ' '/^cpu family/ {f = $2} /^model\t/ {m = $2} END {print "family " f ", model " m}' \
   /proc/cpuinfo)), $(nproc) cores"

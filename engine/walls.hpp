@@ -65,7 +65,7 @@ struct FeatureContact {
 // Vertex: owns iff the centre is beyond the end of the incoming face and before the start of the
 // outgoing face (its Voronoi region).
 // Inline: the wall pass calls it once per entry per step, and returned through memory its
-// result costs a failed store-to-load forwarding (docs/BENCHMARKS.md).
+// result costs a failed store-to-load forwarding (docs/NUMERICS.md §9).
 inline FeatureContact closest_on_feature(const std::vector<WallFeature>& all, std::int32_t k,
                                          double cx, double cy) {
   const WallFeature& f = all[static_cast<std::size_t>(k)];

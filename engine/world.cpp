@@ -220,7 +220,7 @@ void World::derive() {
   if (!std::isfinite(m_min_)) m_min_ = m_min_all;
   // Per-entry constants of the pair law, fixed between builds (radii and masses change only
   // through invalidate()): they take three divisions per contact out of the force pass, whose
-  // divider unit (shared by sqrt and div) is its bottleneck (docs/BENCHMARKS.md).
+  // divider unit (shared by sqrt and div) is its bottleneck (docs/NUMERICS.md §9).
   const std::size_t entries = pairs_.entries();
   pair_r_star_.resize(entries);
   pair_m_star_.resize(entries);
