@@ -54,7 +54,7 @@ struct InstabilityLimits {
 };
 
 struct WorldConfig {
-  double thickness = 1.0;  // out-of-plane thickness b (unit: m); 1 m as PFC2D, MODEL.md §1
+  double thickness = 1.0;      // out-of-plane thickness b (unit: m); 1 m as PFC2D, MODEL.md §1
   Vec2 domain_lo{-1.0, -1.0};  // a particle outside [lo, hi] stops the run (unit: m)
   Vec2 domain_hi{1.0, 1.0};
   Vec2 gravity;                // (unit: m/s^2); default 0 (MODEL.md §2.2)

@@ -27,8 +27,8 @@ void send_json(httplib::Response& res, int status, const nlohmann::json& body);
 
 bool is_terminal(const std::string& status);
 
-// The status document (GET /v1/jobs/{id}, docs/SERVICE.md); `live` overlays the in-memory progress of
-// a running job. `with_request` false gives the lighter history item.
+// The status document (GET /v1/jobs/{id}, docs/SERVICE.md); `live` overlays the in-memory progress
+// of a running job. `with_request` false gives the lighter history item.
 nlohmann::json status_document(const JobRow& row, const std::optional<LiveJob>& live,
                                bool with_request = true);
 
