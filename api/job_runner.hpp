@@ -1,5 +1,6 @@
 // The one path from a validated job spec to its stored result, shared by `shearbox run` and the
-// service's workers (api.md: "the server and the command line share one code path").
+// service's workers (one code path for the server and the command line: what one accepts the
+// other accepts).
 #pragma once
 
 #include <optional>
@@ -17,7 +18,7 @@ namespace shearbox {
 // Everything a finished job stores and serves. Sections of analyses that were switched off in
 // the spec are null.
 struct JobOutput {
-  nlohmann::json parameters;       // physics.md §7 names -> values
+  nlohmann::json parameters;       // MODEL.md §9 names -> values
   nlohmann::json parameter_units;  // name -> unit
   nlohmann::json curves;           // {"columns": {name: [..]}, "units": {name: unit}}
   std::string curves_csv;          // the same curves, header row with units in the names

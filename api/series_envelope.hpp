@@ -24,7 +24,7 @@ double shear_strength_kPa(double normal_stress_kPa, double phi_ds_deg);
 struct SeriesMember {
   std::optional<std::string> job_id;  // the service's job; none on the command line
   double normal_stress_kPa;           // the applied (spec) normal stress
-  nlohmann::json parameters;          // the job's parameters (physics.md §7 names)
+  nlohmann::json parameters;          // the job's parameters (MODEL.md §9 names)
 };
 
 // {"peak": {...}, "critical": {...} or null, "units": {...}}; each state has phi_deg,

@@ -1,4 +1,4 @@
-// A test series (issue 25, api.md POST /v1/series): one base job spec and the normal stresses
+// A test series (issue 25, POST /v1/series): one base job spec and the normal stresses
 // its specimens are sheared at, as a laboratory runs it (ASTM D3080, ISO 17892-10: three or
 // more specimens of one material). Shared by `shearbox series` and the service, so what one
 // accepts the other accepts.

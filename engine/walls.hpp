@@ -1,7 +1,7 @@
 // Rigid wall bodies made of polylines (sawtooth platens, the lateral walls of the box halves).
 //
 // Design note. A disk touches a segment at the closest point on it, end points included
-// (physics.md §2.2). Treating each segment on its own would give a disk sitting on a tooth tip two
+// (MODEL.md §3.5). Treating each segment on its own would give a disk sitting on a tooth tip two
 // contacts (one per flank, both at the shared vertex), doubling the tip's stiffness. So a polyline
 // is split into *features*: the open interior of each segment (a face) and each vertex. A face
 // contact exists only when the closest point is strictly inside the segment; a vertex contact only
@@ -65,7 +65,7 @@ struct FeatureContact {
 // Vertex: owns iff the centre is beyond the end of the incoming face and before the start of the
 // outgoing face (its Voronoi region).
 // Inline: the wall pass calls it once per entry per step, and returned through memory its
-// result costs a failed store-to-load forwarding (docs/BENCHMARKS.md).
+// result costs a failed store-to-load forwarding (docs/NUMERICS.md §9).
 inline FeatureContact closest_on_feature(const std::vector<WallFeature>& all, std::int32_t k,
                                          double cx, double cy) {
   const WallFeature& f = all[static_cast<std::size_t>(k)];

@@ -1,4 +1,4 @@
-// The series routes (issue 25, api.md "POST /v1/series"): submit a series of jobs, its status
+// The series routes (issue 25, POST /v1/series): submit a series of jobs, its status
 // document with long-poll, the history, cancel and delete with its jobs, the envelope.
 #include <httplib.h>
 #include <spdlog/spdlog.h>
@@ -60,7 +60,7 @@ void Service::build_series_routes() {
   JobManager& jobs = *jobs_;
   const ServiceConfig& cfg = config_;
 
-  // The series document as it is now (live state first, then the rows: api.md's order).
+  // The series document as it is now (live state first, then the rows, as for a job).
   auto document = [&store, &jobs](const std::string& id) -> std::optional<json> {
     const std::map<std::string, LiveJob> live = jobs.live_all();
     const std::optional<SeriesRow> s = store.get_series(id);
