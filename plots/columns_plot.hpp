@@ -1,4 +1,4 @@
-// The deformed marked columns (the paper's Fig. 5; physics.md §3 step 3 and §5.5): the particles
+// The deformed marked columns (the paper's Fig. 5; MODEL.md §5.4 and §7.5): the particles
 // of sixteen vertical columns marked at the start of shearing, at their reference and at their
 // current positions, drawn to scale.
 #pragma once

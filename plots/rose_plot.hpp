@@ -1,4 +1,4 @@
-// Rose diagrams of the contact fabric at peak (physics.md §5.4, paper eqs. 2-7): the binned
+// Rose diagrams of the contact fabric at peak (MODEL.md §7.4, paper eqs. 2-7): the binned
 // values of contact-normal density, mean normal force or mean shear force against the contact
 // normal's angle, as sectors, with the fitted second-order Fourier series as a curve. The data
 // are pi-periodic (normals folded into [0, pi)), so both halves of the rose are drawn.

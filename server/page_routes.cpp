@@ -6,6 +6,7 @@
 
 #include "server/documents.hpp"
 #include "server/pages.hpp"
+#include "server/route_helpers.hpp"
 #include "server/service.hpp"
 #include "server/text.hpp"
 
@@ -25,7 +26,7 @@ const PageAsset* find_asset(std::string_view name) {
 
 // The same bytes for the life of the binary: an ETag lets a browser revalidate with a 304.
 void send_asset(const Request& req, Response& res, const PageAsset& a) {
-  const std::string etag = etag_of(a.body);
+  const std::string etag = etag_of(std::string(a.body));
   res.set_header("ETag", etag);
   res.set_header("Cache-Control", "no-cache");
   res.set_header("X-Content-Type-Options", "nosniff");
@@ -48,28 +49,32 @@ void Service::build_page_routes() {
     send_asset(req, res, *find_asset("shell.html"));
   };
   auto page = [&shell](const char* path, const char* id, const char* summary) {
-    return Route{"GET", path, id, summary, {}, {200, 304}, false, shell, "text/html", true};
+    Route r{"GET", path, id, summary, {}, {200, 304}, false, shell};
+    r.content_type = "text/html";
+    r.open = true;
+    return r;
   };
   routes_.push_back(page("/", "pageHistory", "Page: the job history with filters (HTML)"));
   routes_.push_back(page("/submit", "pageSubmit", "Page: the form to submit a job (HTML)"));
   routes_.push_back(page("/jobs/{id}", "pageJob",
                          "Page: one job, its progress, parameters, plots and downloads (HTML)"));
-  routes_.push_back({"GET",
-                     "/pages/{file}",
-                     "getPageAsset",
-                     "The pages' script and style sheet",
-                     {},
-                     {200, 304, 404},
-                     false,
-                     [](const Request& req, Response& res, const Params& p) {
-                       const PageAsset* a = find_asset(p.at(0));
-                       if (!a || a->name == "shell.html")
-                         return send_problem(res, 404, "/problems/not-found", "Not found",
-                                             "no page asset '" + p.at(0) + "'");
-                       send_asset(req, res, *a);
-                     },
-                     "text/javascript",
-                     true});
+  Route asset{"GET",
+              "/pages/{file}",
+              "getPageAsset",
+              "The pages' script and style sheet",
+              {},
+              {200, 304, 404},
+              false,
+              [](const Request& req, Response& res, const Params& p) {
+                const PageAsset* a = find_asset(p.at(0));
+                if (!a || a->name == "shell.html")
+                  return send_problem(res, 404, "/problems/not-found", "Not found",
+                                      "no page asset '" + p.at(0) + "'");
+                send_asset(req, res, *a);
+              }};
+  asset.content_type = "text/javascript";
+  asset.open = true;
+  routes_.push_back(std::move(asset));
 }
 
 }  // namespace shearbox::server

@@ -61,33 +61,34 @@ void Service::build_plot_routes() {
          send_json(res, 200, {{"job_id", id}, {"plots", list}});
        }});
 
-  routes_.push_back(
-      {"GET",
-       "/v1/jobs/{id}/plots/{name}.svg",
-       "getPlot",
-       "One plot as SVG (names as listed by /v1/jobs/{id}/plots)",
-       {},
-       {200, 404, 409},
-       false,
-       [&store, this](const Request&, Response& res, const Params& p) {
-         const std::string& id = p.at(0);
-         const std::optional<JobRow> row = succeeded_job(res, id);
-         if (!row) return;
-         const std::optional<std::string> svg = plots::draw_plot(
-             job_documents(store, *row, plots::sections_of_plot(p.at(1))), p.at(1));
-         if (!svg)
-           return send_problem(res, 404, "/problems/no-plot", "No such plot",
-                               "job " + id + " has no plot '" + p.at(1) +
-                                   "' (its analysis was switched off, or the name is not one "
-                                   "of GET /v1/jobs/" +
-                                   id + "/plots)");
-         res.set_header("Cache-Control", "private, max-age=3600");
-         // Opened on its own an SVG is a document: it may not run scripts or load anything.
-         res.set_header("Content-Security-Policy", "default-src 'none'; style-src 'unsafe-inline'");
-         res.set_header("X-Content-Type-Options", "nosniff");
-         res.set_content(*svg, "image/svg+xml; charset=utf-8");
-       },
-       "image/svg+xml"});
+  Route plot{
+      "GET",
+      "/v1/jobs/{id}/plots/{name}.svg",
+      "getPlot",
+      "One plot as SVG (names as listed by /v1/jobs/{id}/plots)",
+      {},
+      {200, 404, 409},
+      false,
+      [&store, this](const Request&, Response& res, const Params& p) {
+        const std::string& id = p.at(0);
+        const std::optional<JobRow> row = succeeded_job(res, id);
+        if (!row) return;
+        const std::optional<std::string> svg =
+            plots::draw_plot(job_documents(store, *row, plots::sections_of_plot(p.at(1))), p.at(1));
+        if (!svg)
+          return send_problem(res, 404, "/problems/no-plot", "No such plot",
+                              "job " + id + " has no plot '" + p.at(1) +
+                                  "' (its analysis was switched off, or the name is not one "
+                                  "of GET /v1/jobs/" +
+                                  id + "/plots)");
+        res.set_header("Cache-Control", "private, max-age=3600");
+        // Opened on its own an SVG is a document: it may not run scripts or load anything.
+        res.set_header("Content-Security-Policy", "default-src 'none'; style-src 'unsafe-inline'");
+        res.set_header("X-Content-Type-Options", "nosniff");
+        res.set_content(*svg, "image/svg+xml; charset=utf-8");
+      }};
+  plot.content_type = "image/svg+xml";
+  routes_.push_back(std::move(plot));
 }
 
 }  // namespace shearbox::server

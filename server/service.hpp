@@ -1,6 +1,6 @@
-// `shearbox serve`: the HTTP service of api.md on cpp-httplib, over the job store (SQLite) and
-// the job manager (queue + workers). One route table drives the routing, the 405 answers and
-// the OpenAPI document, so the document lists exactly what is served.
+// `shearbox serve`: the HTTP service (docs/SERVICE.md) on cpp-httplib, over the job store
+// (SQLite) and the job manager (queue + workers). One route table drives the routing, the 405
+// answers and the OpenAPI document, so the document lists exactly what is served.
 #pragma once
 
 #include <atomic>
@@ -52,10 +52,11 @@ struct Route {
   std::string summary;
   std::vector<QueryParam> query;
   std::vector<int> responses;
-  bool json_body = false;  // takes the job spec as its request body
+  bool json_body = false;  // takes a spec as its request body
   std::function<void(const httplib::Request&, httplib::Response&,
                      const std::vector<std::string>& path_params)>
       handler;
+  std::string body_schema = "JobSpec";  // the request body's schema in the OpenAPI document
   std::string content_type = "application/json";  // of a 2xx body, for the OpenAPI document
   // Served without the bearer token: the pages' static shells and assets, which hold no data
   // (their script asks for the token and sends it with every API request; docs/SERVICE.md).
@@ -86,8 +87,10 @@ class Service {
 
  private:
   void build_routes();
-  void build_plot_routes();  // server/plot_routes.cpp
-  void build_page_routes();  // server/page_routes.cpp
+  void build_series_routes();  // series_routes.cpp
+  void build_export_routes();  // export_routes.cpp
+  void build_plot_routes();    // server/plot_routes.cpp
+  void build_page_routes();    // server/page_routes.cpp
   // The job if it has succeeded; otherwise answers 404 or 409 itself and returns nothing.
   std::optional<JobRow> succeeded_job(httplib::Response& res, const std::string& id) const;
   void install();

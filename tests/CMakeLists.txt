@@ -32,14 +32,16 @@ shearbox_test(engine_tests
 set_target_properties(engine_tests PROPERTIES SHEARBOX_HOT ON)
 
 shearbox_test(api_tests api/test_job_spec.cpp api/test_analysis_switches.cpp
-             api/test_critical_state.cpp api/test_preparation.cpp)
+             api/test_critical_state.cpp api/test_preparation.cpp api/test_series_spec.cpp
+             api/test_ags4.cpp)
 shearbox_test(analysis_tests
   analysis/test_window_stress.cpp
   analysis/test_strain.cpp
   analysis/test_dilatancy.cpp
   analysis/test_fabric.cpp
   analysis/test_bands.cpp
-  analysis/test_boundary.cpp)
+  analysis/test_boundary.cpp
+  analysis/test_envelope.cpp)
 # The scene cases share one simulated test run, so ctest runs this binary whole (one process)
 # instead of one process per case, which would repeat the run for each.
 add_executable(scene_tests scene/test_direct_shear.cpp)
@@ -51,8 +53,8 @@ target_link_libraries(plots_tests PRIVATE shearbox_plots)
 
 # The longest test (22 s in Release, 172-199 s under ASan+UBSan) starts first. A clean clone has no
 # ctest cost data, so ctest ran in declaration order and began scene_tests near the end: CI's ASan
-# suite ended with it running alone, one slot idle for 28 s (2026-12-16: twice the 524 s wall less
-# the 1021 s of test times). COST orders only that first run; later runs use the measured times.
+# suite ended with it running alone, one slot idle for 28 s (twice the 524 s wall less the
+# 1021 s of test times). COST orders only that first run; later runs use the measured times.
 # With it, the next CI's tail was server_crash_rounds instead (36 idle slot-s: no gain yet).
 set_tests_properties(scene_tests PROPERTIES COST 1000)
 shearbox_test(cache_tests scene/test_specimen_cache.cpp)
@@ -65,7 +67,7 @@ target_include_directories(stability_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # SQLite file. server_tests uses a scripted engine (one process per case); server_engine_tests
 # runs the real engine on a small scene, its cases share runs, so ctest runs it whole.
 shearbox_test(server_tests server/test_api.cpp server/test_storage.cpp server/test_hostile.cpp
-             server/test_run_eta.cpp server/test_pages.cpp)
+             server/test_run_eta.cpp server/test_series.cpp server/test_pages.cpp)
 target_link_libraries(server_tests PRIVATE shearbox_server)
 shearbox_unity(server_tests)  # its three files each include httplib, json, spdlog and doctest
 add_executable(server_engine_tests server/test_engine_jobs.cpp)
@@ -82,6 +84,18 @@ set_tests_properties(server_kill_restart PROPERTIES TIMEOUT 900)
 add_test(NAME server_crash_rounds
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/crash_rounds.sh $<TARGET_FILE:shearbox> 20)
 set_tests_properties(server_crash_rounds PROPERTIES TIMEOUT 1200)
+# A series by `shearbox series` and by the server: the same envelope to the last digit.
+add_test(NAME series_cli_and_server
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/series_cli.sh $<TARGET_FILE:shearbox>)
+set_tests_properties(series_cli_and_server PROPERTIES TIMEOUT 900)
+add_test(NAME series_help COMMAND shearbox series --help)
+set_tests_properties(series_help PROPERTIES PASS_REGULAR_EXPRESSION "--normal-stresses.*envelope")
+# Two stresses are refused before anything runs (exit status 2).
+add_test(NAME series_two_stresses COMMAND shearbox series --preset D --normal-stresses 100,300
+                                          --out series-refused)
+set_tests_properties(series_two_stresses PROPERTIES WILL_FAIL TRUE)
+add_test(NAME export_no_results COMMAND shearbox export ${CMAKE_CURRENT_BINARY_DIR}/no-such-dir)
+set_tests_properties(export_no_results PROPERTIES WILL_FAIL TRUE)
 add_test(NAME server_help COMMAND shearbox serve --help)
 set_tests_properties(server_help PROPERTIES PASS_REGULAR_EXPRESSION "SHEARBOX_PORT.*SHEARBOX_DB")
 add_test(NAME server_bad_flag COMMAND shearbox serve --workers zero)

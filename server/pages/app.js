@@ -67,7 +67,7 @@ function number(v) {
   return String(Number(v.toPrecision(4)));
 }
 
-// The unit of a spec field from its name's suffix (physics.md §7: the unit is in the name).
+// The unit of a spec field from its name's suffix (MODEL.md §9: the unit is in the name).
 function unitOf(name) {
   const units = [['_kg_m3', 'kg/m³'], ['_mm_per_min', 'mm/min'], ['_mm', 'mm'], ['_kPa', 'kPa'],
                  ['_GPa', 'GPa'], ['_deg', 'deg'], ['_s', 's'], ['_N', 'N'], ['_J', 'J']];
@@ -274,10 +274,10 @@ async function resultsSections(doc) {
   const downloads = h('p', {class: 'downloads', id: 'downloads'});
   const names = {curves: 'curves (JSON)', curves_csv: 'curves (CSV)', parameters: 'parameters',
                  bands: 'bands', fields: 'strain fields', columns: 'marked columns',
-                 export: 'AGS4', plots: 'plot list'};
+                 export_ags4: 'AGS4', plots: 'plot list'};
   for (const [key, href] of Object.entries(doc.links || {})) {
     if (key === 'self' || key === 'cancel') continue;
-    const ext = key.endsWith('_csv') ? '.csv' : key === 'export' ? '.ags' : '.json';
+    const ext = key.endsWith('_csv') ? '.csv' : key === 'export_ags4' ? '.ags' : '.json';
     downloads.append(download(href, names[key] || key, doc.id + '-' + key + ext), ' ');
   }
   // The key results first (the status document's summary), with their units.
