@@ -9,6 +9,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -19,6 +20,7 @@
 #include "api/series_envelope.hpp"
 #include "api/series_spec.hpp"
 #include "cli_common.hpp"
+#include "plots/envelope_plot.hpp"
 #include "server/run_eta.hpp"
 
 namespace shearbox {
@@ -37,8 +39,21 @@ constexpr const char* kSeriesUsage =
     "test.normal_stress_kPa), N at a time (default: one per core), each on one engine thread.\n"
     "Writes DIR/<stress>kPa/result.json and curves.csv per test, and the failure envelope\n"
     "(peak and critical state: phi_deg, cohesion_kPa, r2, standard errors, the line through the\n"
-    "origin, the points) as DIR/envelope.json and DIR/envelope.csv. Default DIR:\n"
+    "origin, the points) as DIR/envelope.json and DIR/envelope.csv, and its plot as\n"
+    "DIR/plots/envelope.svg. Default DIR:\n"
     "shearbox-series. Exit status: 0 done, 2 invalid spec, 1 a run failed, 130 interrupted.\n";
+
+// DIR/plots/envelope.svg, the server's GET /v1/series/{id}/plots/envelope.svg. Always written
+// (one small file): the series command takes no --plots, and its tests' folders hold no plots.
+bool write_envelope_plot(const json& envelope, const std::string& dir) {
+  const std::optional<std::string> svg = plots::draw_envelope(envelope);
+  if (!svg) return true;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  std::ofstream out(dir + "/envelope.svg");
+  out << *svg;
+  return static_cast<bool>(out);
+}
 
 // "100,300,500" -> the JSON array the series request takes (a bad entry stays a string, for
 // the spec's own error message).
@@ -249,6 +264,7 @@ int series_command(int argc, char** argv) {
   std::ofstream csv(out_dir + "/envelope.csv");
   csv << envelope_csv(envelope);
   if (!csv) return io_problem(out_dir + "/envelope.csv");
+  if (!write_envelope_plot(envelope, out_dir + "/plots")) return io_problem(out_dir + "/plots");
   print_envelope(envelope);
   std::printf("%zu tests in %.0f s; results in %s/\n", slots.size(),
               std::chrono::duration<double>(Clock::now() - t0).count(), out_dir.c_str());

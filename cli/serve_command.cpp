@@ -24,7 +24,8 @@ namespace {
 constexpr const char* kServeUsage =
     "usage: shearbox serve [options]\n"
     "\n"
-    "Runs the HTTP service (api.md) with an embedded SQLite database until SIGTERM or SIGINT.\n"
+    "Runs the HTTP service (GET /v1/openapi.json describes it; docs/SERVICE.md explains it) with\n"
+    "an embedded SQLite database until SIGTERM or SIGINT.\n"
     "Every option has an environment equivalent; the flag wins.\n"
     "\n"
     "  --host ADDR            SHEARBOX_HOST            listen address (default 127.0.0.1;\n"

@@ -68,9 +68,10 @@ double legend(Svg& svg, const ChartSpec& c, double left, double right, double to
       y += 18.0;
     }
     if (draw) {
-      const Tone& t = tone(k);
+      const std::size_t style = s.style.value_or(k);
+      const Tone& t = tone(style);
       if (s.markers) {
-        marker(svg, k, x + 14.0, y, t);
+        marker(svg, style, x + 14.0, y, t);
       } else {
         svg.line(x, y, x + 28.0, y, stroke_attrs(t));
       }
@@ -133,13 +134,14 @@ std::string draw_chart(const ChartSpec& c) {
                  exact(top) + "\"");
   for (std::size_t k = 0; k < c.series.size(); ++k) {
     const Series& s = c.series[k];
+    const std::size_t style = s.style.value_or(k);
     const std::size_t n = std::min(s.x.size(), s.y.size());
     const std::string key = "data-series=\"" + escape_xml(s.key) + "\"";
     if (s.markers) {
       svg.open_group(key + " class=\"markers\"");
       for (std::size_t i = 0; i < n; ++i)
         if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
-          marker(svg, k, sx(s.x[i]), sy(s.y[i]), tone(k));
+          marker(svg, style, sx(s.x[i]), sy(s.y[i]), tone(style));
       svg.close_group();
       continue;
     }
@@ -153,7 +155,7 @@ std::string draw_chart(const ChartSpec& c) {
       path_point(d, pen_up, sx(s.x[i]), sy(s.y[i]));
       pen_up = false;
     }
-    svg.path(d, key + " class=\"series\" " + stroke_attrs(tone(k)));
+    svg.path(d, key + " class=\"series\" " + stroke_attrs(tone(style)));
   }
   svg.close_group();
   return svg.finish();

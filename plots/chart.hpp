@@ -4,6 +4,7 @@
 // line series.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,9 @@ struct Series {
   std::string name;  // legend text
   std::vector<double> x, y;
   bool markers = false;  // points (scatter) instead of a line
+  // The tone and marker shape to draw with (tone(style), shape style % 3); by default the
+  // series' index, so that related series (a state's points and its fitted line) can share one.
+  std::optional<std::size_t> style;
 };
 
 struct ChartSpec {

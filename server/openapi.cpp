@@ -213,9 +213,10 @@ json Service::openapi() const {
        {{"title", "shearbox"},
         {"version", SHEARBOX_VERSION},
         {"description",
-         "2D DEM simulation of the direct shear test as a job service (api.md): submit a job "
-         "spec, follow its status, fetch curves and parameters; or submit a test series and "
-         "fetch its failure envelope and AGS4 export."}}},
+         "2D DEM simulation of the direct shear test as a job service: submit a job spec, follow "
+         "its status, fetch curves, parameters and plots; or submit a test series and fetch its "
+         "failure envelope, its plot and the AGS4 export. This document is the contract, route "
+         "by route; docs/SERVICE.md explains it."}}},
       {"paths", paths},
       {"components",
        {{"schemas",

@@ -1,7 +1,7 @@
 // The pages under / (docs/SERVICE.md, "Pages"): one HTML shell for the history (/), a job
-// (/jobs/{id}) and the submit form (/submit), and its script and style sheet. The shell and the
-// assets are static and hold no data, so they are served without the token; the script renders
-// each page from the API, sending the token as a bearer header.
+// (/jobs/{id}), the submit form (/submit) and the series (/series, /series/{id}), and its script
+// and style sheet. The shell and the assets are static and hold no data, so they are served without
+// the token; the script renders each page from the API, sending the token as a bearer header.
 #include <httplib.h>
 
 #include "server/documents.hpp"
@@ -58,6 +58,10 @@ void Service::build_page_routes() {
   routes_.push_back(page("/submit", "pageSubmit", "Page: the form to submit a job (HTML)"));
   routes_.push_back(page("/jobs/{id}", "pageJob",
                          "Page: one job, its progress, parameters, plots and downloads (HTML)"));
+  routes_.push_back(
+      page("/series", "pageSeriesList", "Page: the test series, newest first (HTML)"));
+  routes_.push_back(page("/series/{id}", "pageSeries",
+                         "Page: one series, its jobs' progress, the envelope and its plot (HTML)"));
   Route asset{"GET",
               "/pages/{file}",
               "getPageAsset",

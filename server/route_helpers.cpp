@@ -181,4 +181,16 @@ void send_tagged(const Request& req, Response& res, const std::string& body) {
   res.set_content(body, "application/json");
 }
 
+void send_svg(Response& res, const std::string& svg) {
+  res.set_header("Cache-Control", "private, max-age=3600");
+  res.set_header("Content-Security-Policy", "default-src 'none'; style-src 'unsafe-inline'");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_content(svg, "image/svg+xml; charset=utf-8");
+}
+
+void series_not_found(Response& res, const std::string& id) {
+  send_problem(res, 404, "/problems/series-not-found", "No such series",
+               "there is no series '" + id + "' (series ids are 16 lower-case hex digits)");
+}
+
 }  // namespace shearbox::server

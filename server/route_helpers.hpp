@@ -54,4 +54,11 @@ void set_next_page(nlohmann::json& body, const httplib::Request& req, const std:
 // Answers 200 with the body and its ETag, or 304 when If-None-Match names it.
 void send_tagged(const httplib::Request& req, httplib::Response& res, const std::string& body);
 
+// Answers 200 with an SVG plot that the client may keep (results never change once stored) and
+// that, opened on its own, may not run scripts or load anything.
+void send_svg(httplib::Response& res, const std::string& svg);
+
+// The 404 problem for a series id that names no series.
+void series_not_found(httplib::Response& res, const std::string& id);
+
 }  // namespace shearbox::server

@@ -16,6 +16,12 @@ double normal_stress_of(const JobRow& job) {
              : 0.0;
 }
 
+json fitted_envelope(const SeriesRow& s) {
+  if (s.status != "succeeded" || !s.envelope_json) return nullptr;
+  json envelope = json::parse(*s.envelope_json, nullptr, false);
+  return envelope.is_object() && !envelope.contains("error") ? envelope : json(nullptr);
+}
+
 namespace {
 
 // Mean run fraction of the jobs (a succeeded job counts 1, a queued one 0) and the longest eta
@@ -100,6 +106,8 @@ json series_document(const SeriesRow& s, const std::vector<JobRow>& jobs,
     links["envelope"] = self + "/envelope";
     links["envelope_csv"] = self + "/envelope?format=csv";
     links["export_ags4"] = self + "/export?format=ags4";
+    links["plots"] = self + "/plots";
+    links["envelope_svg"] = self + "/plots/envelope.svg";
   }
   doc["links"] = links;
   return doc;

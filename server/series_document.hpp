@@ -20,6 +20,10 @@ nlohmann::json series_document(const SeriesRow& series, const std::vector<JobRow
                                const std::map<std::string, LiveJob>& live,
                                bool with_request = true);
 
+// The series' fitted envelope document; null until every job succeeded, and when the fit failed
+// (the stored document then holds only an error).
+nlohmann::json fitted_envelope(const SeriesRow& series);
+
 // The applied normal stress of a stored job (its request's test.normal_stress_kPa).
 double normal_stress_of(const JobRow& job);
 

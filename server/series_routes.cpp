@@ -20,11 +20,6 @@ using Params = std::vector<std::string>;
 
 namespace {
 
-void series_not_found(Response& res, const std::string& id) {
-  send_problem(res, 404, "/problems/series-not-found", "No such series",
-               "there is no series '" + id + "' (series ids are 16 lower-case hex digits)");
-}
-
 // The stored series and one job row per stress, as POST /v1/series stores them.
 std::pair<SeriesRow, std::vector<JobRow>> new_series(const SeriesSpec& spec) {
   const std::string now = now_rfc3339();

@@ -87,10 +87,11 @@ class Service {
 
  private:
   void build_routes();
-  void build_series_routes();  // series_routes.cpp
-  void build_export_routes();  // export_routes.cpp
-  void build_plot_routes();    // server/plot_routes.cpp
-  void build_page_routes();    // server/page_routes.cpp
+  void build_series_routes();       // series_routes.cpp
+  void build_export_routes();       // export_routes.cpp
+  void build_plot_routes();         // server/plot_routes.cpp
+  void build_series_plot_routes();  // server/plot_routes.cpp
+  void build_page_routes();         // server/page_routes.cpp
   // The job if it has succeeded; otherwise answers 404 or 409 itself and returns nothing.
   std::optional<JobRow> succeeded_job(httplib::Response& res, const std::string& id) const;
   void install();

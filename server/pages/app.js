@@ -1,6 +1,6 @@
 'use strict';
 // The shearbox pages: the job history (/), a job (/jobs/{id}) and the submit form (/submit),
-// each rendered from the API (/v1/...). Everything from the server or a user goes into the page
+// each rendered from the API (/v1/...); the series pages are in series.js. Everything from the server or a user goes into the page
 // as text (textContent), never as markup; the plots are the server's own SVG documents. With a
 // server --token, the token is asked for once, kept in this tab's session storage and sent as
 // the Authorization header; it never goes into a URL.
@@ -131,7 +131,10 @@ async function historyPage(app) {
       h('button', {type: 'submit'}, 'Filter'), h('a', {href: '/'}, 'Clear'));
   const params = new URLSearchParams({limit: '20'});
   for (const k of ['status', 'preset', 'label', 'cursor']) if (q.get(k)) params.set(k, q.get(k));
-  app.replaceChildren(h('h1', {}, 'Job history'), filters);
+  app.replaceChildren(h('h1', {}, 'Job history'),
+      h('p', {class: 'muted'}, 'The jobs of a test series are listed here too; ',
+        h('a', {href: '/series', id: 'series-link'}, 'the series and their envelopes'), '.'),
+      filters);
   let page;
   try {
     page = await apiJson('/v1/jobs?' + params);
@@ -144,7 +147,9 @@ async function historyPage(app) {
     const s = j.summary || {};
     return h('tr', {'data-job': j.id},
         h('td', {}, j.created.replace('T', ' ').replace(/\.\d+Z$/, ' UTC')),
-        h('td', {}, h('a', {href: '/jobs/' + j.id}, j.id)),
+        h('td', {}, h('a', {href: '/jobs/' + j.id}, j.id),
+          j.series_id ? [' ', h('a', {href: '/series/' + j.series_id, class: 'series'},
+                                '(series)')] : null),
         h('td', {}, j.preset ?? '–'), h('td', {class: 'label'}, j.label),
         h('td', {}, statusText(j)),
         h('td', {class: 'num'}, j.status === 'running' && f !== null ? Math.round(100 * f) + ' %'
@@ -276,7 +281,7 @@ async function resultsSections(doc) {
                  bands: 'bands', fields: 'strain fields', columns: 'marked columns',
                  export_ags4: 'AGS4', plots: 'plot list'};
   for (const [key, href] of Object.entries(doc.links || {})) {
-    if (key === 'self' || key === 'cancel') continue;
+    if (key === 'self' || key === 'cancel' || key === 'series') continue;
     const ext = key.endsWith('_csv') ? '.csv' : key === 'export_ags4' ? '.ags' : '.json';
     downloads.append(download(href, names[key] || key, doc.id + '-' + key + ext), ' ');
   }
@@ -304,7 +309,9 @@ async function jobPage(app, id) {
   const title = h('h1', {}, 'Job ', h('code', {}, id));
   const label = h('p', {id: 'job-label', class: 'label'}, doc.label ? 'Label: ' : '', doc.label);
   const status = h('div', {id: 'status-holder'}, statusBlock(doc));
-  app.replaceChildren(title, label, h('p', {}, 'Preset ', doc.preset ?? '–'), status);
+  app.replaceChildren(title, label, h('p', {}, 'Preset ', doc.preset ?? '–',
+      doc.series_id ? [' · one job of ', h('a', {href: '/series/' + doc.series_id, id: 'job-series'},
+                                          'series ' + doc.series_id)] : null), status);
   const results = h('div', {id: 'results'});
   app.append(results, h('h2', {}, 'Specimen, material and test'), specTable(doc.request));
   while (!TERMINAL.includes(doc.status)) {
@@ -347,6 +354,16 @@ function pointerSet(obj, pointer, value) {
   o[keys[keys.length - 1]] = value;
 }
 
+// A series instead of one job: one job per normal stress, the envelope fitted over them.
+function seriesField() {
+  return h('div', {class: 'field', 'data-pointer': '/normal_stresses_kPa'},
+      h('label', {for: 'f-series'}, 'Series: normal stresses (kPa, comma-separated; leave the ' +
+        'normal stress above empty)'),
+      h('input', {id: 'f-series', name: 'series', type: 'text', autocomplete: 'off',
+                  placeholder: 'one job only'}),
+      h('p', {class: 'error', id: 'error-series'}));
+}
+
 async function submitPage(app) {
   const presets = (await apiJson('/v1/presets')).presets;
   const preset = h('select', {id: 'preset', name: 'preset'},
@@ -370,7 +387,7 @@ async function submitPage(app) {
       h('div', {class: 'field'}, h('label', {for: 'preset'}, 'Preset (the paper\'s simulations A–K)'),
         preset),
       h('p', {class: 'muted'}, 'Empty fields keep the preset\'s value (shown greyed).'),
-      fields, general, h('button', {type: 'submit', id: 'submit'}, 'Submit the job'));
+      fields, seriesField(), general, h('button', {type: 'submit', id: 'submit'}, 'Submit'));
   form.addEventListener('submit', async (ev) => {
     ev.preventDefault();
     for (const f of form.querySelectorAll('.field')) f.classList.remove('invalid');
@@ -383,12 +400,15 @@ async function submitPage(app) {
       const n = Number(raw);
       pointerSet(body, pointer, k !== 'label' && Number.isFinite(n) ? n : raw);
     }
-    const res = await api('/v1/jobs', {method: 'POST', body: JSON.stringify(body),
+    const stresses = document.getElementById('f-series').value.trim();
+    if (stresses !== '') body.normal_stresses_kPa = parseStresses(stresses);
+    const res = await api(stresses !== '' ? '/v1/series' : '/v1/jobs',
+                          {method: 'POST', body: JSON.stringify(body),
         headers: {'Content-Type': 'application/json',
                   'Idempotency-Key': key + '-' + hashText(JSON.stringify(body))}});
     const doc = await res.json();
     if (res.ok) {
-      location.assign('/jobs/' + doc.id);
+      location.assign((stresses !== '' ? '/series/' : '/jobs/') + doc.id);
       return;
     }
     const unplaced = [];
@@ -407,7 +427,7 @@ async function submitPage(app) {
     for (const e of unplaced)
       general.append(h('p', {class: 'error'}, (e.pointer || e.parameter || '') + ': ' + e.detail));
   });
-  app.replaceChildren(h('h1', {}, 'Submit a job'), form);
+  app.replaceChildren(h('h1', {}, 'Submit a job or a series'), form);
   placeholders();
 }
 
@@ -416,10 +436,13 @@ async function submitPage(app) {
 async function main() {
   const app = document.getElementById('app');
   const job = /^\/jobs\/([^/]+)$/.exec(location.pathname);
+  const series = /^\/series\/([^/]+)$/.exec(location.pathname);
   try {
     if (location.pathname === '/') await historyPage(app);
     else if (location.pathname === '/submit') await submitPage(app);
     else if (job) await jobPage(app, decodeURIComponent(job[1]));
+    else if (location.pathname === '/series') await seriesListPage(app);
+    else if (series) await seriesPage(app, decodeURIComponent(series[1]));
     else app.replaceChildren(h('h1', {}, 'Not found'));
   } catch (err) {
     app.append(problemBox(err));

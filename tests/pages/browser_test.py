@@ -6,8 +6,10 @@ Opens /, gives the token once, submits a small preset D job with the form (first
 stress the spec refuses, whose 422 must show at that field), follows the job to succeeded on its
 page, checks that the stress-ratio plot's path is the job's own curve (its points mapped back
 through the plot area's axes equal the curves the API serves), that the strain-field, column and
-rose plots are there, and that a hostile label is shown as text. Saves screenshots of the form,
-job and history pages in SHOTS_DIR (under the build folder).
+rose plots are there, and that a hostile label is shown as text. Then submits a series of three
+normal stresses with the same form, follows its page to succeeded and checks that the envelope
+plot's markers are the envelope's points. Saves screenshots of the form, job, history and series
+pages in SHOTS_DIR (under the build folder).
 
 Usage: browser_test.py SHEARBOX_BINARY SHOTS_DIR
 Exit status 0 passed, 1 failed, 77 skipped (no Chromium, chromedriver or selenium installed).
@@ -120,6 +122,83 @@ def check_curve_path(driver, job_id):
     check(worst <= 0.0051, "each path point is its record mapped through the axes "
           "(worst %.4f px)" % worst)
     check(min(r) >= yd[0] and max(r) <= yd[1] and max(u) <= xd[1], "the axes cover the curve")
+
+
+def marker_points(svg, key):
+    """The data values of the markers of series `key`, mapped back through the plot area."""
+    area = svg.find_element(By.CSS_SELECTOR, "g.plot-area")
+    dom = {k: [float(v) for v in area.get_attribute("data-" + k).split()]
+           for k in ("x-domain", "y-domain", "x-range", "y-range")}
+
+    def back(p, d, r):
+        return d[0] + (p - r[0]) / (r[1] - r[0]) * (d[1] - d[0])
+
+    out = []
+    for m in area.find_elements(By.CSS_SELECTOR, 'g[data-series="%s"] .marker' % key):
+        if m.tag_name == "circle":
+            px, py = float(m.get_attribute("cx")), float(m.get_attribute("cy"))
+        else:  # a 7.2 px square
+            px, py = float(m.get_attribute("x")) + 3.6, float(m.get_attribute("y")) + 3.6
+        out.append((back(px, dom["x-domain"], dom["x-range"]),
+                    back(py, dom["y-domain"], dom["y-range"])))
+    return out, dom
+
+
+def check_series(driver, wait, base, shots):
+    """A series of three stresses through the form, followed on its page to its envelope."""
+    t0 = time.time()
+    driver.get(base + "/submit")
+    wait.until(ec.presence_of_element_located((By.ID, "f-series")))
+    for key, value in dict(BOX, max_displacement="2").items():
+        driver.find_element(By.ID, "f-" + key).send_keys(value)
+    driver.find_element(By.ID, "f-label").send_keys("series <b>S1</b>")
+    driver.find_element(By.ID, "f-series").send_keys("50, 100, 150")
+    driver.find_element(By.ID, "submit").click()
+    wait.until(ec.url_matches(r"/series/[0-9a-f]{16}$"))
+    series_id = driver.current_url.rsplit("/", 1)[1]
+    WebDriverWait(driver, 10).until(lambda d: len(d.find_elements(
+        By.CSS_SELECTOR, "#series-jobs a[href^='/jobs/']")) == 3)
+    check(True, "the series page lists its three jobs, linked to their pages")
+    WebDriverWait(driver, 90).until(lambda d: d.execute_script(
+        "const s = document.querySelector('#status [data-status]');"
+        "return s && ['succeeded', 'failed', 'cancelled'].includes(s.dataset.status);"))
+    status = driver.find_element(By.CSS_SELECTOR, "#status [data-status]").get_attribute(
+        "data-status")
+    check(status == "succeeded", "the series page followed series %s to succeeded" % series_id)
+    svg = WebDriverWait(driver, 30).until(lambda d: d.find_element(
+        By.CSS_SELECTOR, 'figure[data-plot="envelope"] svg'))
+    check(driver.find_element(By.ID, "series-label").text == "Label: series <b>S1</b>",
+          "the series label is shown as text")
+    env = fetch_json(driver, "/v1/series/%s/envelope" % series_id)
+    for state in ("peak", "critical"):
+        drawn, dom = marker_points(svg, state + "_points")
+        points = [(p["normal_stress_kPa"], p["shear_stress_kPa"]) for p in env[state]["points"]]
+        check(len(drawn) == len(points) == 3, "the plot has the 3 %s points" % state)
+        # Coordinates are written with 2 decimals: 0.005 px, in data units.
+        px = 0.0051 * max((dom["x-domain"][1] - dom["x-domain"][0]) /
+                          abs(dom["x-range"][1] - dom["x-range"][0]),
+                          (dom["y-domain"][1] - dom["y-domain"][0]) /
+                          abs(dom["y-range"][1] - dom["y-range"][0]))
+        worst = max(max(abs(a[0] - b[0]), abs(a[1] - b[1]))
+                    for a, b in zip(sorted(drawn), sorted(points)))
+        check(worst <= px, "each %s marker is its envelope point (worst %.2g kPa)" % (state, worst))
+        check(dom["x-domain"][0] == 0 and dom["y-domain"][0] == 0, "both axes start at 0")
+    table = driver.find_element(By.ID, "envelope").text
+    check("%.4g" % env["peak"]["phi_deg"] in table and "c′ (kPa)" in table,
+          "the envelope table shows peak phi' %.4g deg with units" % env["peak"]["phi_deg"])
+    links = driver.find_element(By.ID, "downloads").text
+    check(all(t in links for t in ("envelope (JSON)", "envelope (CSV)", "AGS4")),
+          "the envelope JSON, CSV and AGS4 are linked")
+    full_page_screenshot(driver, os.path.join(shots, "series.png"))
+    driver.get(base + "/")
+    wait.until(ec.presence_of_element_located((By.ID, "series-link")))
+    driver.find_element(By.ID, "series-link").click()
+    wait.until(ec.presence_of_element_located(
+        (By.CSS_SELECTOR, 'tr[data-series="%s"]' % series_id)))
+    check("succeeded" in driver.find_element(
+        By.CSS_SELECTOR, 'tr[data-series="%s"]' % series_id).text,
+          "the series list, linked from the history, shows the series succeeded")
+    print("series part in %.1f s" % (time.time() - t0))
 
 
 def run(binary, shots):
@@ -251,6 +330,7 @@ def run(binary, shots):
         wait.until(ec.presence_of_element_located((By.CSS_SELECTOR, 'tr[data-job="%s"]' % job_id)))
         full_page_screenshot(driver, os.path.join(shots, "history.png"))
         check(driver.execute_script("return window.__pwned === undefined"), "no script ran")
+        check_series(driver, wait, base, shots)
         # The token never went into a URL: the server's log has every request path.
         log = open(os.path.join(tmp, "server.log")).read()
         check(TOKEN not in log, "the token is in no request the server logged")

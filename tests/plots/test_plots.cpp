@@ -3,11 +3,15 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numbers>
+#include <optional>
 #include <regex>
 #include <sstream>
+#include <tuple>
 
 #include "plots/axes.hpp"
 #include "plots/chart.hpp"
+#include "plots/envelope_plot.hpp"
 #include "plots/field_plot.hpp"
 #include "plots/job_plots.hpp"
 #include "plots/rose_plot.hpp"
@@ -366,4 +370,102 @@ TEST_CASE("a rose sector reaches the radius of its bin's value, in both halves")
   CHECK(fn.find("data-value=\"null\"") == std::string::npos);
   CHECK(shearbox::test::xml_problem(*draw_plot(d, "rose_shear_force")) == "");
   CHECK(draw_plot(d, "rose_shear_force")->find("data-value=\"-1.5\"") != std::string::npos);
+}
+
+namespace {
+
+// An envelope document as api/series_envelope.hpp writes it: peak on tau = 10 + 0.5 sigma_n,
+// critical state through the origin at 0.4.
+json known_envelope() {
+  auto state = [](double c, double b, double origin_b) {
+    json points = json::array();
+    for (const double x : {100.0, 200.0, 300.0})
+      points.push_back({{"normal_stress_kPa", x}, {"shear_stress_kPa", c + b * x}});
+    return json{{"phi_deg", std::atan(b) * 180.0 / std::numbers::pi},
+                {"cohesion_kPa", c},
+                {"r2", 1.0},
+                {"through_origin", {{"phi_deg", std::atan(origin_b) * 180.0 / std::numbers::pi}}},
+                {"points", points}};
+  };
+  // Through the origin, sum(x tau) / sum(x^2) = 0.5 + 10 * 600 / 140000 for the peak.
+  return {{"peak", state(10.0, 0.5, 0.5 + 6000.0 / 140000.0)}, {"critical", state(0.0, 0.4, 0.4)}};
+}
+
+// The centres of the markers in the group of series `key`: circles by cx, cy; squares by their
+// corner plus half the 7.2 px side.
+std::vector<std::pair<double, double>> marker_centres(const std::string& svg,
+                                                      const std::string& key) {
+  const std::size_t group = svg.find("data-series=\"" + key + "\"");
+  REQUIRE(group != std::string::npos);
+  const std::string g = svg.substr(group, svg.find("</g>", group) - group);
+  std::vector<std::pair<double, double>> out;
+  const std::regex circle("<circle cx=\"(-?[0-9.]+)\" cy=\"(-?[0-9.]+)\"");
+  const std::regex square("<rect x=\"(-?[0-9.]+)\" y=\"(-?[0-9.]+)\" width=\"7.2");
+  for (std::sregex_iterator it(g.begin(), g.end(), circle), end; it != end; ++it)
+    out.push_back({std::stod((*it)[1]), std::stod((*it)[2])});
+  for (std::sregex_iterator it(g.begin(), g.end(), square), end; it != end; ++it)
+    out.push_back({std::stod((*it)[1]) + 3.6, std::stod((*it)[2]) + 3.6});
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("an envelope plot puts its points and fitted lines at their pixels, axes from 0") {
+  const json env = known_envelope();
+  const std::optional<std::string> svg = draw_envelope(env);
+  REQUIRE(svg);
+  CHECK(shearbox::test::xml_problem(*svg) == "");
+  const Mapping m = mapping(*svg);
+  CHECK(m.x.d0 == 0.0);  // both axes from 0, so the intercept c' shows
+  CHECK(m.y.d0 == 0.0);
+  CHECK(m.x.d1 >= 300.0);
+  CHECK(m.y.d1 >= 160.0);
+  // Peak points are circles, critical-state points squares (shapes that survive greyscale).
+  for (const auto& [key, b, c] :
+       {std::tuple{"peak", 0.5, 10.0}, std::tuple{"critical", 0.4, 0.0}}) {
+    CAPTURE(key);
+    const auto centres = marker_centres(*svg, std::string(key) + "_points");
+    REQUIRE(centres.size() == 3);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const double x = 100.0 * static_cast<double>(k + 1);
+      CHECK(centres[k].first == doctest::Approx(m.x(x)).epsilon(1e-4));
+      CHECK(centres[k].second == doctest::Approx(m.y(c + b * x)).epsilon(1e-4));
+    }
+    // The least-squares line starts at (0, c') and keeps the slope tan(phi').
+    const auto fit =
+        path_points(attribute(*svg, "data-series=\"" + std::string(key) + "_fit\"", "d"));
+    REQUIRE(fit.size() == 2);
+    CHECK(fit[0].x == doctest::Approx(m.x(0.0)).epsilon(1e-4));
+    CHECK(fit[0].y == doctest::Approx(m.y(c)).epsilon(1e-4));
+    const double x_end = m.x.d0 + (fit[1].x - m.x.p0) / (m.x.p1 - m.x.p0) * (m.x.d1 - m.x.d0);
+    CHECK(x_end > 300.0);  // past the last point
+    CHECK(fit[1].y == doctest::Approx(m.y(c + b * x_end)).epsilon(1e-4));
+    const auto origin = path_points(
+        attribute(*svg, "data-series=\"" + std::string(key) + "_through_origin\"", "d"));
+    REQUIRE(origin.size() == 2);
+    CHECK(origin[0].y == doctest::Approx(m.y(0.0)).epsilon(1e-4));
+  }
+  auto group_of = [&](const std::string& key) {
+    const std::size_t at = svg->find("data-series=\"" + key + "\"");
+    return svg->substr(at, svg->find("</g>", at) - at);
+  };
+  CHECK(group_of("peak_points").find("<rect") == std::string::npos);
+  CHECK(group_of("critical_points").find("<circle") == std::string::npos);
+  // The legend names phi' and c' of each fit: atan(0.5) = 26.57 deg.
+  CHECK(svg->find("peak: \u03c6\u2032 = 26.6\u00b0, c\u2032 = 10.0 kPa") != std::string::npos);
+  CHECK(svg->find("critical state: \u03c6\u2032 = 21.8\u00b0, c\u2032 = 0.0 kPa") !=
+        std::string::npos);
+  CHECK(list_series_plots(env).size() == 1);
+}
+
+TEST_CASE("no envelope plot without a fitted envelope") {
+  CHECK_FALSE(draw_envelope(nullptr));
+  CHECK_FALSE(draw_envelope({{"error", "an envelope needs at least 3 specimens"}}));
+  CHECK(list_series_plots(nullptr).empty());
+  json only_peak = known_envelope();
+  only_peak["critical"] = nullptr;  // a job without a critical value: the peak is still drawn
+  const std::optional<std::string> svg = draw_envelope(only_peak);
+  REQUIRE(svg);
+  CHECK(svg->find("critical_points") == std::string::npos);
+  CHECK(svg->find("peak_points") != std::string::npos);
 }

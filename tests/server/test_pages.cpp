@@ -62,7 +62,8 @@ TEST_CASE("the pages open without the token, the API behind them still wants it"
   cfg.token = "s3cret";
   TestServer srv(dir.file("jobs.db"), cfg);
   auto c = srv.client();
-  for (const char* path : {"/", "/submit", "/jobs/0123456789abcdef"}) {
+  for (const char* path :
+       {"/", "/submit", "/jobs/0123456789abcdef", "/series", "/series/0123456789abcdef"}) {
     auto r = c.Get(path);
     REQUIRE(r);
     CHECK_MESSAGE(r->status == 200, path);
@@ -83,11 +84,15 @@ TEST_CASE("the pages open without the token, the API behind them still wants it"
   auto css = c.Get("/pages/style.css");
   REQUIRE(css);
   CHECK(css->status == 200);
+  auto series_js = c.Get("/pages/series.js");
+  REQUIRE(series_js);
+  CHECK(series_js->status == 200);
   auto missing = c.Get("/pages/shell.html");  // the shell only under its page paths
   REQUIRE(missing);
   CHECK(missing->status == 404);
   for (const char* path :
-       {"/v1/jobs", "/v1/presets", "/v1/jobs/0123456789abcdef/plots", "/metrics", "/pagesx"}) {
+       {"/v1/jobs", "/v1/presets", "/v1/jobs/0123456789abcdef/plots",
+        "/v1/series/0123456789abcdef/plots/envelope.svg", "/metrics", "/pagesx"}) {
     auto r = c.Get(path);
     REQUIRE(r);
     CHECK_MESSAGE(r->status == 401, path);

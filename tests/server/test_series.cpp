@@ -3,6 +3,7 @@
 // delete of every job, idempotency, history, and a restart.
 #include "server/sqlite.hpp"
 #include "support.hpp"
+#include "support/xml_check.hpp"
 
 using namespace shearbox;
 using namespace shearbox::test;
@@ -81,6 +82,9 @@ TEST_CASE("series: 201 with one queued job per stress, then succeeded with the e
   REQUIRE(eventually([&] { return series_is(c, id, "running"); }));
   CHECK(c.Get("/v1/series/" + id + "/envelope")->status == 409);
   CHECK(problem_of(c.Get("/v1/series/" + id + "/export?format=ags4")) == "/problems/no-envelope");
+  // No envelope plot until the envelope exists: an empty list and a 404.
+  CHECK(body_of(c.Get("/v1/series/" + id + "/plots"))["plots"].empty());
+  CHECK(problem_of(c.Get("/v1/series/" + id + "/plots/envelope.svg")) == "/problems/no-plot");
 
   engine.release = true;
   // wait_s holds until a job changes; the series ends succeeded with the envelope stored.
@@ -109,6 +113,20 @@ TEST_CASE("series: 201 with one queued job per stress, then succeeded with the e
   CHECK(csv->get_header_value("Content-Type").rfind("text/csv", 0) == 0);
   CHECK(csv->body.rfind("row,state,job_id,normal_stress_kPa", 0) == 0);
   CHECK(c.Get("/v1/series/" + id + "/envelope?format=xml")->status == 400);
+  // The envelope plot, linked from the series document and its plot list.
+  CHECK(done["links"]["envelope_svg"] == "/v1/series/" + id + "/plots/envelope.svg");
+  const json plots = body_of(c.Get("/v1/series/" + id + "/plots"));
+  REQUIRE(plots["plots"].size() == 1);
+  CHECK(plots["plots"][0]["link"] == done["links"]["envelope_svg"]);
+  const auto svg = c.Get(done["links"]["envelope_svg"].get<std::string>());
+  REQUIRE(svg);
+  CHECK(svg->status == 200);
+  CHECK(svg->get_header_value("Content-Type").rfind("image/svg+xml", 0) == 0);
+  CHECK(xml_problem(svg->body) == "");
+  CHECK(svg->body.find("data-series=\"peak_points\"") != std::string::npos);
+  CHECK(problem_of(c.Get("/v1/series/" + id + "/plots/stress_ratio.svg")) == "/problems/no-plot");
+  CHECK(problem_of(c.Get("/v1/series/0123456789abcdef/plots/envelope.svg")) ==
+        "/problems/series-not-found");
   const auto ags = c.Get("/v1/series/" + id + "/export?format=ags4");
   CHECK(ags->status == 200);
   CHECK(ags->body.rfind("\"GROUP\",\"PROJ\"\r\n", 0) == 0);
