@@ -17,7 +17,7 @@ struct Series {
   bool markers = false;  // points (scatter) instead of a line
   // The tone and marker shape to draw with (tone(style), shape style % 3); by default the
   // series' index, so that related series (a state's points and its fitted line) can share one.
-  std::optional<std::size_t> style;
+  std::optional<std::size_t> style = std::nullopt;
 };
 
 struct ChartSpec {

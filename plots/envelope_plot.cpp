@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
+#include "plots/axes.hpp"
 #include "plots/chart.hpp"
-#include "plots/svg.hpp"
 
 namespace shearbox::plots {
 
@@ -29,7 +30,14 @@ struct StateStyle {
   const char* name;
   std::size_t points, origin;
 };
-constexpr StateStyle kStates[] = {{"peak", "peak", 0, 6}, {"critical", "critical state", 1, 4}};
+constexpr StateStyle kStates[] = {{"peak", "peak", 0, 6}, {"critical", "critical", 1, 4}};
+
+// One decimal, kept (plots/svg.hpp's fixed drops trailing zeros): "10.0 kPa" beside "26.6°".
+std::string one_decimal(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f", v);
+  return text;
+}
 
 }  // namespace
 
@@ -46,9 +54,9 @@ std::optional<std::string> draw_envelope(const json& envelope) {
     if (!fitted(s)) continue;
     for (const json& p : s["points"]) x_max = std::max(x_max, p.value("normal_stress_kPa", 0.0));
   }
-  // The lines run from sigma_n = 0 (where the least-squares line reads c') a little past the
-  // highest stress, so the last point sits on the line, not at its end.
-  const double line_end = 1.1 * x_max;
+  // The lines run from sigma_n = 0 (where the least-squares line reads c') across the plot, to
+  // the end of the sigma_n axis the chart will draw (the same nice ticks over [0, x_max]).
+  const double line_end = nice_ticks(0.0, x_max, 6).hi;
   ChartSpec c;
   c.title = "Failure envelope";
   c.x_label = "normal stress \u03c3n (kPa)";
@@ -59,8 +67,7 @@ std::optional<std::string> draw_envelope(const json& envelope) {
   for (const StateStyle& st : kStates) {
     const json& s = envelope.value(st.key, json(nullptr));
     if (!fitted(s)) continue;
-    Series points{
-        std::string(st.key) + "_points", std::string(st.name) + " points", {}, {}, true, st.points};
+    Series points{std::string(st.key) + "_points", st.name, {}, {}, true, st.points};
     for (const json& p : s["points"]) {
       points.x.push_back(p.value("normal_stress_kPa", std::nan("")));
       points.y.push_back(p.value("shear_stress_kPa", std::nan("")));
@@ -68,8 +75,8 @@ std::optional<std::string> draw_envelope(const json& envelope) {
     c.series.push_back(std::move(points));
     const double phi = s["phi_deg"].get<double>(), coh = s["cohesion_kPa"].get<double>();
     lines.push_back({std::string(st.key) + "_fit",
-                     std::string(st.name) + ": \u03c6\u2032 = " + fixed(phi, 1) +
-                         "\u00b0, c\u2032 = " + fixed(coh, 1) + " kPa",
+                     std::string(st.name) + ": \u03c6\u2032 = " + one_decimal(phi) +
+                         "\u00b0, c\u2032 = " + one_decimal(coh) + " kPa",
                      {0.0, line_end},
                      {coh, coh + line_end * tan_deg(phi)},
                      false,
@@ -79,7 +86,7 @@ std::optional<std::string> draw_envelope(const json& envelope) {
       const double phi0 = origin["phi_deg"].get<double>();
       lines.push_back(
           {std::string(st.key) + "_through_origin",
-           std::string(st.name) + " through 0: \u03c6\u2032 = " + fixed(phi0, 1) + "\u00b0",
+           std::string(st.name) + ", through 0: \u03c6\u2032 = " + one_decimal(phi0) + "\u00b0",
            {0.0, line_end},
            {0.0, line_end * tan_deg(phi0)},
            false,

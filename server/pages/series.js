@@ -137,8 +137,8 @@ async function envelopeSections(doc) {
   return [h('h2', {}, 'Failure envelope'),
           h('p', {class: 'muted'}, 'τ = c′ + σn tan φ′ by least squares, and τ = σn tan φ′ ' +
             'through the origin; each point is σn tan φds of its job.'),
-          envelopeTable(doc.envelope), h('div', {class: 'plots'}, plot),
-          h('h2', {}, 'Downloads'), downloads];
+          envelopeTable(doc.envelope), h('h2', {}, 'Downloads'), downloads,
+          h('h2', {}, 'Plot'), h('div', {class: 'plots'}, plot)];
 }
 
 async function seriesPage(app, id) {

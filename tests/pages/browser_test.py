@@ -76,8 +76,11 @@ def check(cond, what):
 
 
 def full_page_screenshot(driver, path):
-    height = driver.execute_script("return document.documentElement.scrollHeight")
-    driver.set_window_size(1200, min(max(height + 40, 700), 6000))
+    # The window's height includes the browser's own frame (outer minus inner height): add it, or
+    # the page's foot is cut off.
+    height, frame = driver.execute_script(
+        "return [document.documentElement.scrollHeight, window.outerHeight - window.innerHeight]")
+    driver.set_window_size(1200, min(max(height + frame + 20, 700), 6000))
     time.sleep(0.3)
     driver.save_screenshot(path)
     driver.set_window_size(1200, 900)

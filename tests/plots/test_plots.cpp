@@ -438,7 +438,8 @@ TEST_CASE("an envelope plot puts its points and fitted lines at their pixels, ax
     CHECK(fit[0].x == doctest::Approx(m.x(0.0)).epsilon(1e-4));
     CHECK(fit[0].y == doctest::Approx(m.y(c)).epsilon(1e-4));
     const double x_end = m.x.d0 + (fit[1].x - m.x.p0) / (m.x.p1 - m.x.p0) * (m.x.d1 - m.x.d0);
-    CHECK(x_end > 300.0);  // past the last point
+    CHECK(x_end == doctest::Approx(m.x.d1));  // across the plot, to the axis' end
+    CHECK(x_end >= 300.0);
     CHECK(fit[1].y == doctest::Approx(m.y(c + b * x_end)).epsilon(1e-4));
     const auto origin = path_points(
         attribute(*svg, "data-series=\"" + std::string(key) + "_through_origin\"", "d"));
@@ -453,8 +454,9 @@ TEST_CASE("an envelope plot puts its points and fitted lines at their pixels, ax
   CHECK(group_of("critical_points").find("<circle") == std::string::npos);
   // The legend names phi' and c' of each fit: atan(0.5) = 26.57 deg.
   CHECK(svg->find("peak: \u03c6\u2032 = 26.6\u00b0, c\u2032 = 10.0 kPa") != std::string::npos);
-  CHECK(svg->find("critical state: \u03c6\u2032 = 21.8\u00b0, c\u2032 = 0.0 kPa") !=
-        std::string::npos);
+  CHECK(svg->find("critical: \u03c6\u2032 = 21.8\u00b0, c\u2032 = 0.0 kPa") != std::string::npos);
+  // Through the origin: atan(0.5 + 6000 / 140000) = 28.5 deg.
+  CHECK(svg->find("peak, through 0: \u03c6\u2032 = 28.5\u00b0") != std::string::npos);
   CHECK(list_series_plots(env).size() == 1);
 }
 

@@ -103,7 +103,7 @@ TEST_CASE("the pages open without the token, the API behind them still wants it"
 }
 
 TEST_CASE("the pages fetch nothing from outside and write user text as text") {
-  REQUIRE(server::page_assets().size() == 3);
+  REQUIRE(server::page_assets().size() == 4);  // shell.html, app.js, series.js, style.css
   for (const server::PageAsset& a : server::page_assets()) {
     CAPTURE(a.name);
     CHECK(a.body.find("http://") == std::string_view::npos);
