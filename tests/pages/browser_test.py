@@ -8,8 +8,8 @@ page, checks that the stress-ratio plot's path is the job's own curve (its point
 through the plot area's axes equal the curves the API serves), that the strain-field, column and
 rose plots are there, and that a hostile label is shown as text. Then submits a series of three
 normal stresses with the same form, follows its page to succeeded and checks that the envelope
-plot's markers are the envelope's points. Saves screenshots of the form, job, history and series
-pages in SHOTS_DIR (under the build folder).
+plot's markers are the envelope's points. Saves screenshots of the form, job, history, series
+and series-list pages in SHOTS_DIR (under the build folder).
 
 Usage: browser_test.py SHEARBOX_BINARY SHOTS_DIR
 Exit status 0 passed, 1 failed, 77 skipped (no Chromium, chromedriver or selenium installed).
@@ -201,6 +201,7 @@ def check_series(driver, wait, base, shots):
     check("succeeded" in driver.find_element(
         By.CSS_SELECTOR, 'tr[data-series="%s"]' % series_id).text,
           "the series list, linked from the history, shows the series succeeded")
+    full_page_screenshot(driver, os.path.join(shots, "series-list.png"))
     print("series part in %.1f s" % (time.time() - t0))
 
 
