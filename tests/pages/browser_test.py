@@ -155,7 +155,16 @@ def check_series(driver, wait, base, shots):
     for key, value in dict(BOX, max_displacement="2").items():
         driver.find_element(By.ID, "f-" + key).send_keys(value)
     driver.find_element(By.ID, "f-label").send_keys("series <b>S1</b>")
-    driver.find_element(By.ID, "f-series").send_keys("50, 100, 150")
+    # A stress given twice: the series' 422 at the series field.
+    stresses = driver.find_element(By.ID, "f-series")
+    stresses.send_keys("50, 50, 150")
+    driver.find_element(By.ID, "submit").click()
+    wait.until(lambda d: d.find_element(By.ID, "error-series").text != "")
+    check(driver.find_element(By.ID, "error-normal_stress").text == "",
+          "the series' 422 is shown at the series field only: %r"
+          % driver.find_element(By.ID, "error-series").text)
+    stresses.clear()
+    stresses.send_keys("50, 100, 150")
     driver.find_element(By.ID, "submit").click()
     wait.until(ec.url_matches(r"/series/[0-9a-f]{16}$"))
     series_id = driver.current_url.rsplit("/", 1)[1]
