@@ -93,8 +93,8 @@ function duration(s) {
 
 function problemBox(err) {
   const p = err.problem || {title: 'Request failed', detail: String(err.message || err)};
-  return h('div', {class: 'problem', role: 'alert'}, h('strong', {}, p.title || 'Error'), ' ',
-           p.detail || '');
+  return h('div', {class: 'problem', role: 'alert'}, h('strong', {}, p.title || 'Error'),
+           p.detail ? ': ' + p.detail : '');
 }
 
 // A download link that carries the token in a header: fetched, then saved from a blob URL.
