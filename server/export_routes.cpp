@@ -71,20 +71,11 @@ void Service::build_export_routes() {
        {{"format", "string", "ags4 (the default)"}},
        {200, 400, 404, 409},
        false,
-       [&store](const Request& req, Response& res, const Params& p) {
+       [this, &store](const Request& req, Response& res, const Params& p) {
          const std::string& id = p.at(0);
          if (!ags4_format(req, res)) return;
-         const std::optional<JobRow> job = is_job_id(id) ? store.get(id) : std::nullopt;
-         if (!job)
-           return send_problem(res, 404, "/problems/job-not-found", "No such job",
-                               "there is no job '" + id + "'");
-         if (job->status != "succeeded") {
-           json doc = problem(
-               409, "/problems/no-results", "The job has no results",
-               "job " + id + " is " + job->status + "; it can be exported once it has succeeded");
-           doc["job_status"] = job->status;
-           return send_problem(res, doc);
-         }
+         const std::optional<JobRow> job = succeeded_job(res, id);
+         if (!job) return;
          Ags4Export d = export_header(id, job->label, job->request_json);
          d.specimens.push_back(stored_specimen(store, *job));
          send_ags4(res, id, d);
@@ -103,9 +94,7 @@ void Service::build_export_routes() {
          const std::string& id = p.at(0);
          if (!ags4_format(req, res)) return;
          const std::optional<SeriesRow> s = is_job_id(id) ? store.get_series(id) : std::nullopt;
-         if (!s)
-           return send_problem(res, 404, "/problems/series-not-found", "No such series",
-                               "there is no series '" + id + "'");
+         if (!s) return series_not_found(res, id);
          const json envelope = s->envelope_json ? json::parse(*s->envelope_json) : json(nullptr);
          if (s->status != "succeeded" || !envelope.is_object() || envelope.contains("error")) {
            json doc = problem(409, "/problems/no-envelope", "The series has no envelope yet",

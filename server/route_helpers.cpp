@@ -188,6 +188,21 @@ void send_svg(Response& res, const std::string& svg) {
   res.set_content(svg, "image/svg+xml; charset=utf-8");
 }
 
+void job_not_found(Response& res, const std::string& id) {
+  send_problem(res, 404, "/problems/job-not-found", "No such job",
+               "there is no job '" + id + "' (job ids are 16 lower-case hex digits)");
+}
+
+std::vector<QueryParam> history_parameters() {
+  return {{"limit", "integer", "page size, 1-200 (default 50)"},
+          {"cursor", "string", "next_cursor of the previous page"},
+          {"status", "string", "queued, running, succeeded, failed or cancelled"},
+          {"preset", "string", "preset name A-K"},
+          {"label", "string", "exact label"},
+          {"created_after", "string", "RFC 3339 date-time (exclusive)"},
+          {"created_before", "string", "RFC 3339 date-time (exclusive)"}};
+}
+
 void series_not_found(Response& res, const std::string& id) {
   send_problem(res, 404, "/problems/series-not-found", "No such series",
                "there is no series '" + id + "' (series ids are 16 lower-case hex digits)");

@@ -5,11 +5,13 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "api/job_spec.hpp"
 #include "server/job_manager.hpp"
+#include "server/service.hpp"  // QueryParam
 #include "server/store.hpp"
 
 namespace httplib {
@@ -58,6 +60,11 @@ void send_tagged(const httplib::Request& req, httplib::Response& res, const std:
 // that, opened on its own, may not run scripts or load anything.
 void send_svg(httplib::Response& res, const std::string& svg);
 
+// The 404 problem for a job id that names no job.
+void job_not_found(httplib::Response& res, const std::string& id);
+// The query parameters of a history route (GET /v1/jobs, GET /v1/series), as OpenAPI lists them;
+// history_query reads them.
+std::vector<QueryParam> history_parameters();
 // The 404 problem for a series id that names no series.
 void series_not_found(httplib::Response& res, const std::string& id);
 

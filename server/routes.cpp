@@ -26,11 +26,6 @@ using Params = std::vector<std::string>;
 
 namespace {
 
-void job_not_found(Response& res, const std::string& id) {
-  send_problem(res, 404, "/problems/job-not-found", "No such job",
-               "there is no job '" + id + "' (job ids are 16 lower-case hex digits)");
-}
-
 // The column names of the curves in their CSV order (the stored CSV's header row).
 std::vector<std::string> csv_header(const std::string& csv) {
   std::vector<std::string> names;
@@ -146,13 +141,7 @@ void Service::build_routes() {
        "/v1/jobs",
        "listJobs",
        "Job history, newest first, with filters and cursor pagination",
-       {{"limit", "integer", "page size, 1-200 (default 50)"},
-        {"cursor", "string", "next_cursor of the previous page"},
-        {"status", "string", "queued, running, succeeded, failed or cancelled"},
-        {"preset", "string", "preset name A-K"},
-        {"label", "string", "exact label"},
-        {"created_after", "string", "RFC 3339 date-time (exclusive)"},
-        {"created_before", "string", "RFC 3339 date-time (exclusive)"}},
+       history_parameters(),
        {200, 400},
        false,
        [&store, &jobs](const Request& req, Response& res, const Params&) {
