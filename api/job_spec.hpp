@@ -1,6 +1,7 @@
 // The job spec (MODEL.md §10): the one request shape of the API and the command line, as value
-// types in the lab's units (named in the fields), with every field's default, unit and allowed
-// range in one table (job_spec.cpp) that validation, the presets and the docs read from.
+// types in the lab's units (named in the fields). Every field's default, unit and allowed range
+// are in one table (api/spec_fields.*) that the defaults, validation, the mapping to the engine
+// and the docs read from; these types hold values only.
 #pragma once
 
 #include <cstdint>
@@ -16,41 +17,43 @@
 namespace shearbox {
 
 struct SpecimenSpec {
-  double box_length_mm = 88.0;
-  double box_height_mm = 56.0;
-  double d50_mm = 0.7;
-  double dmax_over_dmin = 3.0;
-  double consolidation_friction = 0.0;
-  double growth_friction = 0.0;
+  double box_length_mm;
+  double box_height_mm;
+  double d50_mm;
+  double dmax_over_dmin;
+  double consolidation_friction;
+  double growth_friction;
   // Percent; when given the preparation reaches it (docs/SCENE.md "Preparation to a density")
   // and the two frictions above are not used (a request may not give them with it; the result
   // reports the ones the search chose).
   std::optional<double> relative_density;
-  double thickness_mm = 1000.0;
-  double tooth_height_mm = 0.7;
-  double tooth_pitch_mm = 1.4;
+  double thickness_mm;
+  double tooth_height_mm;
+  double tooth_pitch_mm;
 };
 
 struct MaterialSpec {
-  double density_kg_m3 = 2650.0;
-  double shear_modulus_GPa = 29.0;
-  double poisson = 0.3;
-  double friction = 0.5;
-  double wall_friction = 0.9;
-  double rolling_friction = 0.1;
-  double damping_ratio_normal = 1.0;
-  double damping_ratio_shear = 1.0;
+  double density_kg_m3;
+  double shear_modulus_GPa;
+  double poisson;
+  double friction;
+  double wall_friction;
+  double rolling_friction;
+  double damping_ratio_normal;
+  double damping_ratio_shear;
 };
 
 struct TestSpec {
-  double normal_stress_kPa = 100.0;
-  double max_displacement_mm = 10.0;
-  double inertial_number = 1e-3;
+  double normal_stress_kPa;
+  double max_displacement_mm;
+  double inertial_number;
   // When given, the lower box moves at this speed and inertial_number is what it implies.
   std::optional<double> shear_velocity_mm_per_min;
-  double record_interval_mm = 0.05;
+  double record_interval_mm;
 };
 
+// The shipped time-step safety of generation and consolidation (MODEL.md §4.3).
+inline constexpr double kShippedTimeStepSafety = 0.5;
 // The shipped shearing-stage safety and the size ratio from which it applies (docs/NUMERICS.md
 // §1): the paired error study (docs/BENCHMARKS.md) chose 0.8 for the shearing stage; at
 // dmax/dmin 1.0-1.5 runs at 0.8 heat or stop (docs/STABILITY.md §5), so below 2 the shearing
@@ -62,7 +65,7 @@ inline constexpr double kShearSafetyMinSizeRatio = 2.0;
 std::optional<double> shipped_shear_time_step_safety(double dmax_over_dmin);
 
 struct NumericsSpec {
-  double time_step_safety = 0.5;
+  double time_step_safety;
   // The shearing stage's safety; time_step_safety then applies to generation and consolidation
   // only (a cached specimen is reused across it). null: the same as time_step_safety.
   // parse_job_spec and preset_spec resolve it when a request does not give it (to
@@ -70,21 +73,24 @@ struct NumericsSpec {
   // any other), so a normalised spec carries the value that runs; a spec built in code without
   // them shears at time_step_safety.
   std::optional<double> shear_time_step_safety;
-  double threads = 0;  // integer-valued; 0 = automatic_threads()
+  double threads;  // integer-valued; 0 = automatic_threads()
 };
 
 struct AnalysisSpec {
-  double window_height_mm = 28.0;
-  double grid_dx_mm = 0.64;
-  double grid_dy_mm = 0.7;
-  std::vector<double> snapshots_mm{0.2, 1.8, 2.3, 5.0};
-  bool window = true, anisotropy = true, strain_field = true, bands = true;
+  double window_height_mm;
+  double grid_dx_mm;
+  double grid_dy_mm;
+  std::vector<double> snapshots_mm;
+  bool window, anisotropy, strain_field, bands;
 };
 
 struct JobSpec {
+  // Every field at the table's default (spec_fields()): what a request without a preset and
+  // without the field gets.
+  JobSpec();
   std::optional<std::string> preset;
   std::string label;
-  double seed = 1;  // integer-valued
+  double seed;  // integer-valued
   SpecimenSpec specimen;
   MaterialSpec material;
   TestSpec test;
@@ -107,16 +113,6 @@ class SpecError : public std::runtime_error {
  private:
   std::vector<FieldError> errors_;
 };
-
-// A numeric field of the table: JSON pointer, unit, allowed closed range, whether integer.
-struct FieldInfo {
-  const char* pointer;
-  const char* unit;
-  double min, max;
-  bool integer;
-  const char* description;
-};
-const std::vector<FieldInfo>& numeric_fields();
 
 // Hard limits enforced at submission (api/job_spec.cpp says why each is where it is).
 struct JobLimits {

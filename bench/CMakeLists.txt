@@ -1,5 +1,7 @@
+# Uses the engine tests' grains and world (tests/engine/support.hpp).
 add_executable(engine_throughput engine_throughput.cpp)
 target_link_libraries(engine_throughput PRIVATE shearbox_engine shearbox_flags)
+target_include_directories(engine_throughput PRIVATE ${PROJECT_SOURCE_DIR})
 
 # Uses the loaded-box fixture of the engine tests.
 add_executable(timestep_heating timestep_heating.cpp)
@@ -13,3 +15,4 @@ target_link_libraries(window_height PRIVATE shearbox_api shearbox_flags)
 # The numerical stability suite's long sweeps (docs/STABILITY.md).
 add_executable(stability stability.cpp)
 target_link_libraries(stability PRIVATE shearbox_api shearbox_flags)
+target_include_directories(stability PRIVATE ${PROJECT_SOURCE_DIR})  # the small preset-D fixture

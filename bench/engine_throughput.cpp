@@ -22,6 +22,7 @@
 #include "engine/checkpoint.hpp"
 #include "engine/packing.hpp"
 #include "engine/world.hpp"
+#include "tests/engine/support.hpp"
 
 using namespace shearbox;
 
@@ -106,14 +107,12 @@ int main(int argc, char** argv) {
   const double width = std::sqrt(area * 88.0 / 58.0), height = area / width;
   const double tooth = 1.4e-3;
 
-  WorldConfig c;
-  c.domain_lo = {-0.3 * width, -0.3 * height};
-  c.domain_hi = {1.3 * width, 1.3 * height};
+  WorldConfig c = test::test_world({-0.3 * width, -0.3 * height}, {1.3 * width, 1.3 * height});
   c.threads = o.threads;
   c.simd = o.simd;
   // Mean radius of the uniform size distribution: (r_min + r_max) / 2.
   if (o.skin > 0.0) c.skin = o.skin * 0.5 * (r_min + r_max);
-  Material prep;
+  Material prep = test::grains();
   prep.friction = 0.1;
   prep.wall_friction = 0.1;
   World w(c, prep);
@@ -176,7 +175,7 @@ int main(int argc, char** argv) {
                static_cast<long long>(grow_steps), prep_s, w.last_step().max_overlap_ratio,
                w.last_step().kinetic_energy);
 
-  Material shear;  // MODEL.md §2.2 defaults: mu 0.5 / 0.9, damping ratios 1
+  Material shear = test::grains();  // mu 0.5 / 0.9, damping ratios 1
   shear.rolling_friction = o.rolling;
   shear.friction = o.friction;
   w.set_material(shear);

@@ -16,6 +16,7 @@
 #include "api/job_runner.hpp"
 #include "engine/errors.hpp"
 #include "spec_fuzz.hpp"
+#include "tests/support/small_preset_d.hpp"
 
 using namespace shearbox;
 using json = nlohmann::json;
@@ -73,10 +74,9 @@ void print(const std::string& name, const Outcome& o) {
 }
 
 json small_d() {
-  return {{"preset", "D"},
-          {"specimen", {{"box_length_mm", 22}, {"box_height_mm", 14}}},
-          {"test", {{"max_displacement_mm", 1.0}}},
-          {"analysis", {{"snapshots_mm", json::array()}}}};
+  json r = test::small_preset_d(1.0);
+  r["analysis"]["snapshots_mm"] = json::array();
+  return r;
 }
 
 }  // namespace

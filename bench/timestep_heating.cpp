@@ -32,11 +32,11 @@ int main(int argc, char** argv) {
   const double side = 0.014;
   WorldConfig c = test::box_world_config(side);
   c.time_step.safety = safety;
-  Material prep;
+  Material prep = test::grains();
   prep.friction = 0.1;
   World w(c, prep);
   test::fill_loaded_box(w, side, 400, 0.175e-3, 0.525e-3, seed, 100e3);
-  Material m;
+  Material m = test::grains();
   m.rolling_friction = rolling;
   m.damping_ratio_normal = m.damping_ratio_shear = damping;
   w.set_material(m);

@@ -19,13 +19,8 @@ namespace {
 
 constexpr std::size_t kUpper = 0, kLower = 1, kPlaten = 2;
 
-struct Sizes {
-  double d_min, d_max;
-};
-Sizes sizes(const DirectShearSetup& s) {
-  const double d_min = 2.0 * s.d50 / (1.0 + s.dmax_over_dmin);
-  return {d_min, d_min * s.dmax_over_dmin};
-}
+using Sizes = DiameterRange;
+Sizes sizes(const DirectShearSetup& s) { return diameter_range(s.d50, s.dmax_over_dmin); }
 
 // Appends a sawtooth from x0 to x1 (exclusive of its first point, which the line already has):
 // teeth of the given pitch with tips `tip` above (tip > 0) or below (tip < 0) the base y.

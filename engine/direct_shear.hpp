@@ -21,22 +21,22 @@
 
 namespace shearbox {
 
-// Everything the scene needs, in SI units. api/ fills it from a validated job spec.
+// Everything the scene needs, in SI units. api/ fills it from a validated job spec (to_setup);
+// what a job spec sets starts unset here (kUnset, threads 0), so the one set of shipped values is
+// the job spec table's (MODEL.md §10). The rest are the engine's own [choice]s.
 struct DirectShearSetup {
-  double box_length = 0.088;            // L (unit: m)
-  double box_height = 0.056;            // H, both halves (unit: m)
-  double thickness = 1.0;               // b (unit: m)
-  double d50 = 0.7e-3;                  // (unit: m); diameters uniform by number in [Dmin, Dmax]
-  double dmax_over_dmin = 3.0;          // Dmin + Dmax = 2 d50
-  double tooth_height = 0.7e-3;         // sawtooth platens (unit: m)
-  double tooth_pitch = 1.4e-3;          // (unit: m)
-  Material material;                    // grains during shearing
-  double consolidation_friction = 0.0;  // mu_p of Table 1 during consolidation
-  // [choice] Friction on particle and wall contacts while the disks grow (docs/SCENE.md,
-  // "Preparation"): the growth jams the skeleton, and friction during it locks arches that the
-  // platen never breaks (measured: mu_p 0.5 grown with friction gives Z 3.2 and a contracting
-  // specimen). mu_p acts from the end of growth, under the platen, as in PFC's usual recipe.
-  double growth_friction = 0.0;
+  double box_length = kUnset;      // L (unit: m)
+  double box_height = kUnset;      // H, both halves (unit: m)
+  double thickness = kUnset;       // b (unit: m)
+  double d50 = kUnset;             // (unit: m); diameters uniform by number in diameter_range()
+  double dmax_over_dmin = kUnset;  // Dmin + Dmax = 2 d50
+  double tooth_height = kUnset;    // sawtooth platens (unit: m)
+  double tooth_pitch = kUnset;     // (unit: m)
+  Material material;               // grains during shearing
+  double consolidation_friction = kUnset;  // mu_p of Table 1 during consolidation
+  // Friction on particle and wall contacts while the disks grow (docs/SCENE.md, "Preparation";
+  // the job spec's growth_friction says why it is 0 by default).
+  double growth_friction = kUnset;
   // The radius growth stops when the platen carries this fraction of normal_stress [choice].
   double growth_stress_fraction = 0.25;
   // > 0: prepare to this void ratio instead (docs/SCENE.md, "Preparation to a density"): the
@@ -48,18 +48,18 @@ struct DirectShearSetup {
   double target_void_ratio_tolerance = 0.0;
   double preparation_friction_guess = 1.0;  // where the search starts, in [0, 2]
   int max_preparation_tries = 8;
-  double normal_stress = 100e3;      // sigma_n (unit: Pa)
-  double max_displacement = 0.010;   // (unit: m)
-  double shear_velocity = 0.0;       // lower box speed (unit: m/s), > 0
-  double record_interval = 0.05e-3;  // (unit: m)
+  double normal_stress = kUnset;     // sigma_n (unit: Pa)
+  double max_displacement = kUnset;  // (unit: m)
+  double shear_velocity = kUnset;    // lower box speed (unit: m/s), > 0
+  double record_interval = kUnset;   // (unit: m)
   std::vector<double> snapshots;     // shear displacements to snapshot at (unit: m)
-  double time_step_safety = 0.5;
+  double time_step_safety = kUnset;  // generation and consolidation (MODEL.md §4.3)
   // > 0: the shearing stage's time-step safety; generation and consolidation keep
   // time_step_safety. It is not part of specimen_key(), so one consolidated specimen can be
   // sheared at several steps (the paired error study, docs/BENCHMARKS.md).
   double shear_time_step_safety = 0.0;
-  int threads = 1;
-  std::uint64_t seed = 1;
+  int threads = 0;  // unset: the World refuses fewer than 1
+  std::uint64_t seed = 0;  // the caller's: every value is a valid seed, so none marks it unset
   // [choice] Area fraction the particle count is chosen for (the consolidated specimen then fills
   // about the box height): N = phi L H / mean disk area.
   double target_area_fraction = 0.82;
@@ -165,6 +165,16 @@ class ShearObserver {
   // At every record k (the k-th element of DirectShearResult::records), shear displacement u (m).
   virtual void on_record(const World& world, std::size_t k, double u) = 0;
 };
+
+// The diameters of the size distribution (MODEL.md §2.2): uniform by number in [d_min, d_max]
+// with d_min + d_max = 2 d50 and d_max = dmax_over_dmin d_min, in the unit of d50.
+struct DiameterRange {
+  double d_min, d_max;
+};
+inline DiameterRange diameter_range(double d50, double dmax_over_dmin) {
+  const double d_min = 2.0 * d50 / (1.0 + dmax_over_dmin);
+  return {d_min, d_min * dmax_over_dmin};
+}
 
 // Runs the whole test. Returns nothing when cancelled; throws NumericalInstability or
 // StageLimitExceeded when the run fails. With a cache, a specimen stored under the setup's

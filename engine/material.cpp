@@ -2,13 +2,34 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+
+#include "errors.hpp"
 
 namespace shearbox {
 
 double youngs_modulus(const Material& m) { return 2.0 * m.shear_modulus * (1.0 + m.poisson); }
 
 namespace {
+// A material with a constant left at kUnset is a setup error, not a run on NaN forces.
+void require_set(const Material& m) {
+  const struct {
+    const char* name;
+    double value;
+  } constants[] = {{"density", m.density},
+                   {"shear_modulus", m.shear_modulus},
+                   {"poisson", m.poisson},
+                   {"friction", m.friction},
+                   {"wall_friction", m.wall_friction},
+                   {"rolling_friction", m.rolling_friction},
+                   {"damping_ratio_normal", m.damping_ratio_normal},
+                   {"damping_ratio_shear", m.damping_ratio_shear}};
+  for (const auto& c : constants)
+    if (std::isnan(c.value)) throw InvalidSetup(std::string("material.") + c.name + " is unset");
+}
+
 ContactCoefficients make(double e_star, double g_star, const Material& m, double friction) {
+  require_set(m);
   ContactCoefficients c;
   c.kn_coef = 2.0 * e_star;
   c.kt_coef = 8.0 * g_star;

@@ -1,18 +1,27 @@
 // Material constants of the grains (SI units) and the contact coefficients derived from them.
 #pragma once
 
+#include <limits>
+
 namespace shearbox {
 
-// What a request sets. Every field carries its unit.
+// The value of an engine input that a job spec sets: the engine holds no default of its own for
+// those (the shipped ones are the job spec table's, MODEL.md §10), and the caller sets every one.
+// NaN, not a plausible number, so that one left unset cannot pass for a choice: the engine's
+// range checks refuse it (World's constructor, pair_coefficients).
+inline constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+
+// What a request sets (kUnset until the caller sets it), and the engine's own rolling dashpot.
+// Every field carries its unit.
 struct Material {
-  double density = 2650.0;            // (unit: kg/m^3)
-  double shear_modulus = 29e9;        // G of the grains (unit: Pa)
-  double poisson = 0.3;               // nu (dimensionless)
-  double friction = 0.5;              // particle–particle Coulomb coefficient mu
-  double wall_friction = 0.9;         // particle–wall Coulomb coefficient
-  double rolling_friction = 0.0;      // mu_r (dimensionless); 0 switches the rolling model off
-  double damping_ratio_normal = 1.0;  // beta_n, fraction of critical
-  double damping_ratio_shear = 1.0;   // beta_t, fraction of critical
+  double density = kUnset;               // (unit: kg/m^3)
+  double shear_modulus = kUnset;         // G of the grains (unit: Pa)
+  double poisson = kUnset;               // nu (dimensionless)
+  double friction = kUnset;              // particle–particle Coulomb coefficient mu
+  double wall_friction = kUnset;         // particle–wall Coulomb coefficient
+  double rolling_friction = kUnset;      // mu_r (dimensionless); 0 switches the rolling model off
+  double damping_ratio_normal = kUnset;  // beta_n, fraction of critical
+  double damping_ratio_shear = kUnset;   // beta_t, fraction of critical
   // Rolling dashpot ratio eta_r of Ai et al. (2011) model C. [choice] 0.3: their recommended value,
   // which damps rocking of a disk on a flat in a few cycles without slowing quasi-static rolling.
   double rolling_damping_ratio = 0.3;
@@ -31,6 +40,7 @@ struct ContactCoefficients {
 };
 
 // Particle–particle: identical materials, E* = E / (2 (1 - nu^2)), G* = G / (2 (2 - nu)).
+// Both throw InvalidSetup naming a constant left unset (kUnset), so a World never runs one.
 ContactCoefficients pair_coefficients(const Material& m);
 // Particle–rigid wall: E* = E / (1 - nu^2), G* = G / (2 - nu).
 ContactCoefficients wall_coefficients(const Material& m);

@@ -31,8 +31,9 @@ struct TimeStepConfig {
   // tangential with rolling) of the smallest disks at the largest stiffness k_max (MODEL.md
   // §4.2). The usual dt_c = 2 sqrt(m_min / k_max) with safety 0.2 is, at damping ratios of 1,
   // 1.8x the real bound of the tangential mode and heats a sheared packing ~100-fold in kinetic
-  // energy (docs/NUMERICS.md §1). [choice] 0.5 of the damped bound.
-  double safety = 0.5;
+  // energy (docs/NUMERICS.md §1). Set by the caller (the job spec's numerics.time_step_safety,
+  // MODEL.md §4.3); unset, the World refuses it.
+  double safety = kUnset;
   // > 0: use this step (unit: s) instead, and stop with numerical_instability if it exceeds dt_c.
   double fixed = 0.0;
   // Stiffness floor for the automatic step while no contact is loaded yet: the normal stiffness
@@ -42,7 +43,7 @@ struct TimeStepConfig {
 
 // Thresholds past which a run is declared unstable (MODEL.md §4.4). [choice] values.
 struct InstabilityLimits {
-  // Overlap / smaller radius. [choice] 1.0, not the usual 0.5: at its default thickness
+  // Overlap / smaller radius. [choice] 1.0, not the usual 0.5: at the shipped thickness
   // b = 1 m (3D Hertz on 2D disks, as PFC2D) force chains press the smallest disks of preset D
   // to 0.44 of their radius at 100 kPa (measured), ~0.9 expected at 300 kPa: large but physical,
   // reported as max_overlap_ratio. At 1.0 a small disk's centre reaches its neighbour's surface
@@ -54,7 +55,7 @@ struct InstabilityLimits {
 };
 
 struct WorldConfig {
-  double thickness = 1.0;      // out-of-plane thickness b (unit: m); 1 m as PFC2D, MODEL.md §1
+  double thickness = kUnset;   // out-of-plane thickness b (unit: m), MODEL.md §1; the caller's
   Vec2 domain_lo{-1.0, -1.0};  // a particle outside [lo, hi] stops the run (unit: m)
   Vec2 domain_hi{1.0, 1.0};
   Vec2 gravity;                // (unit: m/s^2); default 0 (MODEL.md §2.2)

@@ -2,10 +2,10 @@
 // responses) and the job spec's field table (request schema with units and ranges), so it can
 // only list what is served.
 #include <map>
-#include <sstream>
 
 #include "api/job_spec.hpp"
 #include "api/series_spec.hpp"
+#include "api/spec_fields.hpp"
 #include "server/service.hpp"
 
 namespace shearbox::server {
@@ -47,72 +47,51 @@ const char* status_text(int code) {
   }
 }
 
-// The request schema: every field of the spec table with its unit, range and description.
-json job_spec_schema() {
-  json props = {
-      {"preset",
-       {{"type", "string"}, {"enum", preset_names()}, {"description", "the paper's Table 1"}}},
-      {"label", {{"type", "string"}, {"maxLength", 200}}}};
-  std::map<std::string, json> groups;
-  for (const FieldInfo& f : numeric_fields()) {
-    const std::string ptr = f.pointer;  // "/group/name" or "/name"
-    json s = {{"type", f.integer ? "integer" : "number"},
-              {"minimum", f.min},
-              {"maximum", f.max},
-              {"description",
-               std::string(f.description) +
-                   (std::string(f.unit).empty() ? "" : " (unit: " + std::string(f.unit) + ")")},
-              {"x-unit", f.unit}};
-    const auto slash = ptr.find('/', 1);
-    if (slash == std::string::npos) {
-      props[ptr.substr(1)] = s;
-    } else {
-      json& g = groups[ptr.substr(1, slash - 1)];
-      g["properties"][ptr.substr(slash + 1)] = s;
+// One field's schema, from its row of the spec table: type, range, unit and meaning.
+json field_schema(const SpecField& f) {
+  const std::string unit = f.unit.symbol;
+  const std::string described = f.description + (unit.empty() ? "" : " (unit: " + unit + ")");
+  switch (f.kind) {
+    case FieldKind::preset:
+      return {{"type", "string"}, {"enum", preset_names()}, {"description", described}};
+    case FieldKind::text:
+      return {{"type", "string"},
+              {"maxLength", static_cast<std::size_t>(f.max)},
+              {"description", described}};
+    case FieldKind::number:
+    case FieldKind::integer:
+    case FieldKind::nullable: {
+      json s = {{"type", f.kind == FieldKind::integer ? "integer" : "number"},
+                {"minimum", f.min},
+                {"maximum", f.max},
+                {"description", described},
+                {"x-unit", unit}};
+      if (f.kind == FieldKind::nullable) s["nullable"] = true;
+      return s;
     }
+    case FieldKind::boolean:
+      return {{"type", "boolean"}, {"description", described}};
+    case FieldKind::displacements:
+      return {{"type", "array"},
+              {"maxItems", f.max_items},
+              {"items", {{"type", "number"}, {"minimum", f.min}, {"x-unit", unit}}},
+              {"description", described}};
   }
-  groups["test"]["properties"]["shear_velocity_mm_per_min"] = {
-      {"type", "number"},
-      {"nullable", true},
-      {"minimum", 1e-3},
-      {"maximum", 1e7},
-      {"description", "when given, replaces inertial_number (unit: mm/min)"},
-      {"x-unit", "mm/min"}};
-  groups["specimen"]["properties"]["relative_density"] = {
-      {"type", "number"},
-      {"nullable", true},
-      {"minimum", 0},
-      {"maximum", kRelativeDensityMax},
-      {"description",
-       "when given, the preparation reaches this relative density (within +-3 points) by "
-       "searching its frictions, and consolidation_friction and growth_friction must not be "
-       "given; one out of reach fails with /problems/preparation-out-of-reach (unit: %, "
-       "docs/SCENE.md)"},
-      {"x-unit", "%"}};
-  groups["numerics"]["properties"]["shear_time_step_safety"] = {
-      {"type", "number"},
-      {"nullable", true},
-      {"minimum", 0.05},
-      {"maximum", 1},
-      {"description", [] {
-         std::ostringstream d;
-         d << "the shearing stage's time-step safety (time_step_safety applies to generation "
-              "and consolidation); null: the same as time_step_safety. When a request does not "
-              "give it: "
-           << kShippedShearTimeStepSafety
-           << " if specimen.dmax_over_dmin >= " << kShearSafetyMinSizeRatio
-           << " and time_step_safety is its default " << NumericsSpec{}.time_step_safety
-           << ", else null. Resolved at submission, so a spec copied from a normalised one "
-              "keeps the resolved value (docs/NUMERICS.md §1)";
-         return d.str();
-       }()}};
-  groups["analysis"]["properties"]["snapshots_mm"] = {
-      {"type", "array"},
-      {"maxItems", 32},
-      {"items", {{"type", "number"}, {"minimum", 0}}},
-      {"description", "displacements of the field snapshots (unit: mm)"}};
-  for (const char* b : {"window", "anisotropy", "strain_field", "bands"})
-    groups["analysis"]["properties"][b] = {{"type", "boolean"}};
+  return json::object();
+}
+
+// The request schema: every field of the spec table, the groups as nested objects.
+json job_spec_schema() {
+  json props = json::object();
+  std::map<std::string, json> groups;
+  for (const SpecField& f : spec_fields()) {
+    const std::string ptr = f.pointer;  // "/group/name" or "/name"
+    const auto slash = ptr.find('/', 1);
+    if (slash == std::string::npos)
+      props[ptr.substr(1)] = field_schema(f);
+    else
+      groups[ptr.substr(1, slash - 1)]["properties"][ptr.substr(slash + 1)] = field_schema(f);
+  }
   for (auto& [name, g] : groups) {
     g["type"] = "object";
     g["additionalProperties"] = false;

@@ -46,6 +46,7 @@ shearbox_test(analysis_tests
 # instead of one process per case, which would repeat the run for each.
 add_executable(scene_tests scene/test_direct_shear.cpp)
 target_link_libraries(scene_tests PRIVATE shearbox_api shearbox_flags shearbox_doctest_main)
+target_include_directories(scene_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME scene_tests COMMAND scene_tests)
 # The SVG plots without a browser: well-formed XML, axes covering the data, known points placed.
 shearbox_test(plots_tests plots/test_plots.cpp)

@@ -7,6 +7,7 @@
 #include "analysis/strain_grid.hpp"
 #include "engine/packing.hpp"
 #include "engine/world.hpp"
+#include "engine/support.hpp"
 
 using namespace shearbox;
 
@@ -18,8 +19,7 @@ struct Packing {
 
 // A random, dense-ish packing of 600 disks (D50 0.7 mm) in a 20 x 14 mm box.
 Packing make_packing() {
-  WorldConfig cfg;
-  World w(cfg, Material{});
+  World w(test::test_world(), test::grains());
   PlacementSpec spec;
   spec.lo = {0.0, -7e-3};
   spec.hi = {20e-3, 7e-3};

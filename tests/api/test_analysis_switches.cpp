@@ -3,21 +3,19 @@
 #include <doctest/doctest.h>
 
 #include "api/job_runner.hpp"
+#include "support/small_preset_d.hpp"
 
 using namespace shearbox;
 using json = nlohmann::json;
 
 namespace {
 JobSpec tiny(bool on) {
-  json r = {{"preset", "D"},
-            {"specimen", {{"box_length_mm", 22}, {"box_height_mm", 14}}},
-            {"test", {{"max_displacement_mm", 0.6}}},
-            {"analysis",
-             {{"snapshots_mm", {0.3, 0.6}},
-              {"window", on},
-              {"anisotropy", on},
-              {"strain_field", on},
-              {"bands", on}}}};
+  json r = test::small_preset_d(0.6);
+  r["analysis"] = {{"snapshots_mm", {0.3, 0.6}},
+                   {"window", on},
+                   {"anisotropy", on},
+                   {"strain_field", on},
+                   {"bands", on}};
   return parse_job_spec(r);
 }
 }  // namespace

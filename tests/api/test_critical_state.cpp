@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "api/job_runner.hpp"
+#include "support/small_preset_d.hpp"
 
 using namespace shearbox;
 using json = nlohmann::json;
@@ -34,10 +35,8 @@ double mean_from(const json& columns, const char* name, double from_mm, F f) {
 TEST_CASE("a run too short for the criterion reports its end of test, window included") {
   // 0.6 mm of travel: shorter than the criterion's 1 mm minimum window and than the 2 mm
   // fallback, so the whole run is the end-of-test window.
-  const json r = {{"preset", "D"},
-                  {"specimen", {{"box_length_mm", 22}, {"box_height_mm", 14}}},
-                  {"test", {{"max_displacement_mm", 0.6}}},
-                  {"analysis", {{"window", true}}}};
+  json r = test::small_preset_d(0.6);
+  r["analysis"]["window"] = true;
   const auto out = run_job(parse_job_spec(r), RunControl{});
   REQUIRE(out);
   const json& p = out->parameters;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "api/job_spec.hpp"
+#include "api/spec_fields.hpp"
 
 using namespace shearbox;
 using json = nlohmann::json;
@@ -36,7 +37,7 @@ TEST_CASE("an empty request gets every default, and the normalised spec parses t
   CHECK(s.analysis.window_height_mm == 28.0);
   const json normal = to_json(s);
   CHECK(to_json(parse_job_spec(normal)) == normal);
-  for (const FieldInfo& f : numeric_fields()) {
+  for (const SpecField& f : spec_fields()) {
     CAPTURE(f.pointer);
     CHECK(normal.contains(json::json_pointer(f.pointer)));
   }

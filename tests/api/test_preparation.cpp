@@ -7,19 +7,19 @@
 
 #include "analysis/relative_density.hpp"
 #include "api/job_runner.hpp"
+#include "support/small_preset_d.hpp"
 
 using namespace shearbox;
 using json = nlohmann::json;
 
 namespace {
-json small_d(json specimen, double sigma_kPa = 100.0) {
-  specimen["box_length_mm"] = 22;
-  specimen["box_height_mm"] = 14;
-  return {{"preset", "D"},
-          {"specimen", specimen},
-          {"test", {{"max_displacement_mm", 0.1}, {"normal_stress_kPa", sigma_kPa}}},
-          {"analysis",
-           {{"window", false}, {"anisotropy", false}, {"strain_field", false}, {"bands", false}}}};
+json small_d(const json& specimen, double sigma_kPa = 100.0) {
+  json r = test::small_preset_d(0.1);
+  for (const auto& [name, value] : specimen.items()) r["specimen"][name] = value;
+  r["test"]["normal_stress_kPa"] = sigma_kPa;
+  r["analysis"] = {
+      {"window", false}, {"anisotropy", false}, {"strain_field", false}, {"bands", false}};
+  return r;
 }
 }  // namespace
 

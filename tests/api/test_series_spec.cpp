@@ -8,6 +8,7 @@
 #include "analysis/envelope.hpp"
 #include "api/series_envelope.hpp"
 #include "api/series_spec.hpp"
+#include "support/small_preset_d.hpp"
 
 using namespace shearbox;
 using json = nlohmann::json;
@@ -15,9 +16,9 @@ using json = nlohmann::json;
 namespace {
 
 json request(json stresses) {
-  return {{"preset", "D"},
-          {"specimen", {{"box_length_mm", 22}, {"box_height_mm", 14}}},
-          {"normal_stresses_kPa", std::move(stresses)}};
+  json r = test::small_preset_d();
+  r["normal_stresses_kPa"] = std::move(stresses);
+  return r;
 }
 
 std::vector<std::string> pointers(const json& req) {

@@ -9,9 +9,25 @@
 
 namespace shearbox::test {
 
-// Grain material of MODEL.md §2.2 with friction and damping chosen per test.
-inline Material glass(double friction = 0.5, double damping = 0.0) {
+// The engine holds no defaults for what a job spec sets (MODEL.md §10), so the engine tests state
+// theirs here: the grains of MODEL.md §2.2 (2650 kg/m^3, G 29 GPa, nu 0.3), friction 0.5 between
+// grains and 0.9 at walls, critical damping, no rolling resistance. A test changes what it studies.
+inline Material grains() {
   Material m;
+  m.density = 2650.0;
+  m.shear_modulus = 29e9;
+  m.poisson = 0.3;
+  m.friction = 0.5;
+  m.wall_friction = 0.9;
+  m.rolling_friction = 0.0;
+  m.damping_ratio_normal = 1.0;
+  m.damping_ratio_shear = 1.0;
+  return m;
+}
+
+// The grains with one friction for grains and walls and the damping chosen per test.
+inline Material glass(double friction = 0.5, double damping = 0.0) {
+  Material m = grains();
   m.friction = friction;
   m.wall_friction = friction;
   m.damping_ratio_normal = damping;
@@ -41,11 +57,20 @@ inline WallBody segment_wall(Vec2 a, Vec2 b, const char* name = "wall") {
   return body;
 }
 
+// A world of the engine tests in the domain [lo, hi] (unit: m): disks 1 m thick (MODEL.md §1)
+// and the step at 0.5 of the stable bound (MODEL.md §4.3), both stated for the same reason.
+inline WorldConfig test_world(Vec2 lo = {-1.0, -1.0}, Vec2 hi = {1.0, 1.0}) {
+  WorldConfig c;
+  c.thickness = 1.0;
+  c.time_step.safety = 0.5;
+  c.domain_lo = lo;
+  c.domain_hi = hi;
+  return c;
+}
+
 // A world in a 10 cm square domain around the origin; fixed_dt > 0 fixes the step (s).
 inline WorldConfig small_world(double fixed_dt = 0.0) {
-  WorldConfig c;
-  c.domain_lo = {-0.05, -0.05};
-  c.domain_hi = {0.05, 0.05};
+  WorldConfig c = test_world({-0.05, -0.05}, {0.05, 0.05});
   c.time_step.fixed = fixed_dt;
   return c;
 }
@@ -82,10 +107,7 @@ inline void fill_loaded_box(World& w, double side, std::size_t count, double r_m
 }
 
 inline WorldConfig box_world_config(double side) {
-  WorldConfig c;
-  c.domain_lo = {-0.5 * side, -0.5 * side};
-  c.domain_hi = {1.5 * side, 1.5 * side};
-  return c;
+  return test_world({-0.5 * side, -0.5 * side}, {1.5 * side, 1.5 * side});
 }
 
 }  // namespace shearbox::test

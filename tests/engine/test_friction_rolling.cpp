@@ -185,7 +185,7 @@ TEST_CASE(
 TEST_CASE("frictionless contacts skip the tangential history and change nothing") {
   // The Frictional = false path (no spring, no cap) against the general one at mu = 0, over
   // random kinematics: the same normal force and stiffnesses, a tangential force of exactly 0.
-  Material m;
+  Material m = grains();
   m.friction = 0.0;
   const ContactCoefficients c = pair_coefficients(m);
   std::mt19937_64 rng(7);

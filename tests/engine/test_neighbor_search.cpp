@@ -40,9 +40,7 @@ Counts brute_force(const World& w, const std::vector<double>& x, const std::vect
 // A box of sawtooth floor and roof and flat sides, filled with disks of radius ratio `ratio`,
 // grown to a dense packing, then stirred with random velocities.
 void run_case(double ratio, std::uint64_t seed) {
-  WorldConfig cfg;
-  cfg.domain_lo = {-0.002, -0.002};
-  cfg.domain_hi = {0.022, 0.022};
+  WorldConfig cfg = test_world({-0.002, -0.002}, {0.022, 0.022});
   cfg.local_damping = 0.0;
   World w(cfg, glass(0.3, 0.3));
   WallBody box;

@@ -8,18 +8,17 @@
 
 #include "engine/packing.hpp"
 #include "engine/random.hpp"
+#include "support.hpp"
 
 using namespace shearbox;
+using namespace shearbox::test;
 
 namespace {
 
 // A hexagonal patch of touching equal disks, rows offset by half a diameter, overlapping by
 // 0.1 % of the diameter so that every lattice neighbour is a contact.
 WorldConfig patch_config(int cols, int rows, double d) {
-  WorldConfig c;
-  c.domain_lo = {-2.0 * d, -2.0 * d};
-  c.domain_hi = {(cols + 2) * d, (rows + 2) * d};
-  return c;
+  return test_world({-2.0 * d, -2.0 * d}, {(cols + 2) * d, (rows + 2) * d});
 }
 void fill_hexagonal_patch(World& w, int cols, int rows, double d) {
   const double pitch = 0.999 * d;
@@ -61,7 +60,7 @@ TEST_CASE("psi6 is 1 on a hand-built hexagonal patch, 0 on a square one, low whe
 }
 
 TEST_CASE("contact_order_psi6 sees the lattice of a World's hexagonal patch") {
-  World w(patch_config(12, 10, 1e-3), Material{});
+  World w(patch_config(12, 10, 1e-3), grains());
   fill_hexagonal_patch(w, 12, 10, 1e-3);
   w.run(1);  // builds the contact lists
   // Interior disks have six contacts at 60 degrees, edge disks three or four on the same
@@ -70,10 +69,7 @@ TEST_CASE("contact_order_psi6 sees the lattice of a World's hexagonal patch") {
 }
 
 TEST_CASE("random placement: the count, inside the region, no overlaps, the area fraction") {
-  WorldConfig c;
-  c.domain_lo = {-0.01, -0.01};
-  c.domain_hi = {0.03, 0.03};
-  World w(c, Material{});
+  World w(test_world({-0.01, -0.01}, {0.03, 0.03}), grains());
   const PlacementSpec spec{{0.0, 0.0}, {0.02, 0.02}, 400, 0.5e-3, 0.55e-3, 3};  // 87 % at full size
   const double scale = place_disks_random(w, spec, 0.35);
   const Particles& p = w.particles();

@@ -15,10 +15,7 @@ using namespace shearbox::test;
 
 namespace {
 std::unique_ptr<World> two_disks() {
-  WorldConfig c;
-  c.domain_lo = {-0.01, -0.01};
-  c.domain_hi = {0.01, 0.01};
-  auto w = std::make_unique<World>(c, Material{});
+  auto w = std::make_unique<World>(test_world({-0.01, -0.01}, {0.01, 0.01}), grains());
   w->add_particle({-1e-3, 0.0}, 0.5e-3);
   w->add_particle({1e-3, 0.0}, 0.5e-3);
   return w;

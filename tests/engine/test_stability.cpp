@@ -24,7 +24,7 @@ constexpr std::size_t kCount = 400;
 constexpr double kRmin = 0.175e-3, kRmax = 0.525e-3;  // diameters 0.35–1.05 mm (MODEL.md §2.2)
 
 Material shear_material() {
-  Material m;  // MODEL.md §2.2 defaults: mu 0.5 / 0.9, damping ratios 1.0
+  Material m = grains();  // mu 0.5 / 0.9, damping ratios 1.0
   m.rolling_friction = 0.1;
   return m;
 }
@@ -102,11 +102,9 @@ TEST_CASE("a step forced far above the stable bound stops with numerical_instabi
 }
 
 TEST_CASE("blown-up states stop the run with the quantity named") {
-  WorldConfig c;
-  c.domain_lo = {-0.01, -0.01};
-  c.domain_hi = {0.01, 0.01};
+  const WorldConfig c = test_world({-0.01, -0.01}, {0.01, 0.01});
   SUBCASE("overlap beyond the smaller radius") {
-    World w(c, Material{});
+    World w(c, grains());
     w.add_particle({0.0, 0.0}, 1e-3);
     w.add_particle({0.9e-3, 0.0}, 0.5e-3);  // overlap 0.6 mm = 1.2 of the smaller radius
     try {
@@ -119,13 +117,13 @@ TEST_CASE("blown-up states stop the run with the quantity named") {
     }
   }
   SUBCASE("a non-finite velocity") {
-    World w(c, Material{});
+    World w(c, grains());
     w.add_particle({0.0, 0.0}, 1e-3);
     w.particles().vx[0] = std::numeric_limits<double>::quiet_NaN();
     CHECK_THROWS_AS(w.step(), NumericalInstability);
   }
   SUBCASE("a particle leaving the domain") {
-    World w(c, Material{});
+    World w(c, grains());
     w.add_particle({0.0, 0.0}, 1e-3);
     w.particles().vx[0] = 1.0;  // slow enough per step, but it keeps going
     try {
@@ -136,7 +134,7 @@ TEST_CASE("blown-up states stop the run with the quantity named") {
     }
   }
   SUBCASE("a particle jumping a tenth of the smallest radius in one step") {
-    World w(c, Material{});
+    World w(c, grains());
     w.add_particle({0.0, 0.0}, 1e-3);
     w.step();
     w.particles().vx[0] = 0.2e-3 / w.dt();

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "api/job_spec.hpp"
+#include "support/small_preset_d.hpp"
 #include "api/result_json.hpp"
 #include "engine/direct_shear.hpp"
 
@@ -17,16 +18,11 @@ namespace {
 
 JobSpec small_spec(double max_displacement_mm, double consolidation_friction = 0.0,
                    double seed = 1) {
-  return parse_job_spec(
-      {{"preset", "D"},
-       {"seed", seed},
-       {"specimen",
-        {{"box_length_mm", 22},
-         {"box_height_mm", 14},
-         {"consolidation_friction", consolidation_friction}}},
-       {"test", {{"max_displacement_mm", max_displacement_mm}}},
-       {"analysis",
-        {{"snapshots_mm", {std::min(0.5, max_displacement_mm), max_displacement_mm}}}}});
+  json r = test::small_preset_d(max_displacement_mm);
+  r["seed"] = seed;
+  r["specimen"]["consolidation_friction"] = consolidation_friction;
+  r["analysis"]["snapshots_mm"] = {std::min(0.5, max_displacement_mm), max_displacement_mm};
+  return parse_job_spec(r);
 }
 
 struct Run {

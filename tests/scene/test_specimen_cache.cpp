@@ -12,6 +12,7 @@
 #include "api/specimen_store.hpp"
 #include "engine/direct_shear.hpp"
 #include "engine/errors.hpp"
+#include "support/small_preset_d.hpp"
 #include "support/temp_dir.hpp"
 
 using namespace shearbox;
@@ -40,11 +41,9 @@ class MemoryCache final : public SpecimenCache {
 };
 
 DirectShearSetup small_setup(double max_displacement_mm, int threads = 1) {
-  JobSpec spec = parse_job_spec({{"preset", "D"},
-                                 {"specimen", {{"box_length_mm", 16}, {"box_height_mm", 10}}},
-                                 {"test", {{"max_displacement_mm", max_displacement_mm}}},
-                                 {"numerics", {{"threads", threads}}}});
-  return to_setup(spec);
+  nlohmann::json request = test::small_preset_d(max_displacement_mm, {16, 10});
+  request["numerics"]["threads"] = threads;
+  return to_setup(parse_job_spec(request));
 }
 
 void check_same_records(const DirectShearResult& a, const DirectShearResult& b) {

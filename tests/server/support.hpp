@@ -23,16 +23,15 @@
 #include <nlohmann/json.hpp>
 
 #include "server/service.hpp"
+#include "support/small_preset_d.hpp"
 #include "support/temp_dir.hpp"
 
 namespace shearbox::test {
 
 using json = nlohmann::json;
 
-// The tiny scene: ~2 s of engine time in Release.
-inline const char* kTinySpec =
-    R"({"preset":"D","specimen":{"box_length_mm":22,"box_height_mm":14},)"
-    R"("test":{"max_displacement_mm":0.3}})";
+// The small preset-D job as a request body.
+inline const std::string kTinySpec = small_preset_d().dump();
 
 // Waits for `done` up to `timeout`, looking every few milliseconds. Returns whether it happened.
 inline bool eventually(const std::function<bool()>& done,

@@ -286,9 +286,9 @@ TEST_CASE("idempotency: the same key and body give one job, another body 409") {
   REQUIRE(a);
   CHECK(a->status == 201);
   // The same request with other whitespace and an explicit default is the same request.
-  const std::string same =
-      R"({ "preset": "D", "specimen": {"box_length_mm": 22, "box_height_mm": 14},
-           "test": {"max_displacement_mm": 0.3, "normal_stress_kPa": 100} })";
+  json same_request = small_preset_d();
+  same_request["test"]["normal_stress_kPa"] = 100;
+  const std::string same = same_request.dump(2);
   const auto b = c.Post("/v1/jobs", key, same, "application/json");
   REQUIRE(b);
   CHECK(b->status == 200);

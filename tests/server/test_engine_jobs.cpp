@@ -25,9 +25,7 @@ int status_rank(const std::string& s) { return s == "queued" ? 0 : s == "running
 // the 2-core CI machine, and it still produces every result section (bands, fields with a
 // snapshot, columns). These cases run it about three times, under TSan too, where it is ~30x
 // slower than Release.
-const char* const kEngineSpec =
-    R"({"preset":"D","specimen":{"box_length_mm":16,"box_height_mm":11},)"
-    R"("test":{"max_displacement_mm":0.3}})";
+const std::string kEngineSpec = small_preset_d(0.3, kTinyBox).dump();
 
 struct Shared {
   TempDir dir;

@@ -62,11 +62,9 @@ TEST_CASE("hostile bodies: truncated, wrong types, huge numbers, NaN, deep nesti
     CHECK(is_problem_4xx(c.Post("/v1/jobs", b, "application/json")));
   }
   // The SQL-looking label is only a string: the job is stored with it, nothing else happens.
-  auto r = c.Post("/v1/jobs",
-                  R"({"preset":"D","label":"x'); DROP TABLE jobs; --","specimen":)"
-                  R"({"box_length_mm":22,"box_height_mm":14},"test":)"
-                  R"({"max_displacement_mm":0.3}})",
-                  "application/json");
+  json sql = small_preset_d();
+  sql["label"] = "x'); DROP TABLE jobs; --";
+  auto r = c.Post("/v1/jobs", sql.dump(), "application/json");
   REQUIRE(r);
   CHECK(r->status == 201);
   const json history = body_of(c.Get("/v1/jobs"));
@@ -81,7 +79,7 @@ TEST_CASE("hostile series bodies: bad stress lists, a stress twice, a job spec's
   ScriptedEngine engine;
   TestServer srv(dir.file("jobs.db"), scripted(engine));
   auto c = srv.client();
-  const std::string box = R"("specimen":{"box_length_mm":22,"box_height_mm":14})";
+  const std::string box = "\"specimen\":" + small_preset_d()["specimen"].dump();
   const std::vector<std::string> bodies = {
       "",
       "{",

@@ -10,9 +10,13 @@ using namespace shearbox::test;
 
 namespace {
 
-const char* kTinySeries =
-    R"({"preset":"D","specimen":{"box_length_mm":22,"box_height_mm":14},)"
-    R"("test":{"max_displacement_mm":0.3},"normal_stresses_kPa":[500,100,300]})";
+// The small preset-D job at the given stresses.
+std::string series_body(const std::vector<double>& stresses_kPa) {
+  json r = small_preset_d();
+  r["normal_stresses_kPa"] = stresses_kPa;
+  return r.dump();
+}
+const std::string kTinySeries = series_body({500, 100, 300});
 
 std::string problem_of(const httplib::Result& r) {
   REQUIRE(r);
@@ -210,16 +214,12 @@ TEST_CASE("series: Idempotency-Key replays, another body is 409, a full queue st
   REQUIRE(a);
   CHECK(a->status == 201);
   // The same series with the stresses in another order is the same request.
-  const std::string same =
-      R"({"preset":"D","specimen":{"box_length_mm":22,"box_height_mm":14},)"
-      R"("test":{"max_displacement_mm":0.3},"normal_stresses_kPa":[100,300,500]})";
+  const std::string same = series_body({100, 300, 500});
   const auto b = c.Post("/v1/series", key, same, "application/json");
   CHECK(b->status == 200);
   CHECK(b->get_header_value("Idempotent-Replayed") == "true");
   CHECK(json::parse(b->body)["id"] == json::parse(a->body)["id"]);
-  const std::string other =
-      R"({"preset":"D","specimen":{"box_length_mm":22,"box_height_mm":14},)"
-      R"("test":{"max_displacement_mm":0.3},"normal_stresses_kPa":[100,200,500]})";
+  const std::string other = series_body({100, 200, 500});
   CHECK(problem_of(c.Post("/v1/series", key, other, "application/json")) ==
         "/problems/idempotency-conflict");
   CHECK(rows(dir.file("jobs.db"), "SELECT count(*) FROM series") == 1);

@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include "api/job_runner.hpp"
+#include "support/small_preset_d.hpp"
 #include "bench/spec_fuzz.hpp"
 #include "engine/errors.hpp"
 
@@ -13,12 +14,11 @@ using json = nlohmann::json;
 
 namespace {
 
-// A 16 x 11 mm box (8 largest diameters is 8.4 mm): ~350 disks, a second per case.
+// The 16 x 11 mm box: a second per case.
 json small_d(double max_u) {
-  return {{"preset", "D"},
-          {"specimen", {{"box_length_mm", 16}, {"box_height_mm", 11}}},
-          {"test", {{"max_displacement_mm", max_u}}},
-          {"analysis", {{"snapshots_mm", json::array()}}}};
+  json r = test::small_preset_d(max_u, test::kTinyBox);
+  r["analysis"]["snapshots_mm"] = json::array();
+  return r;
 }
 
 enum class End { ok, invalid_spec, failed, valid_not_run };
