@@ -89,7 +89,8 @@ void set_field(const SpecField& f, const json& v, JobSpec& s, std::vector<FieldE
       return;
     case FieldKind::text:
       if (!v.is_string() || static_cast<double>(v.get<std::string>().size()) > f.max)
-        errors.push_back({f.pointer, "must be a string of at most " + text_of(f.max) + " characters"});
+        errors.push_back(
+            {f.pointer, "must be a string of at most " + text_of(f.max) + " characters"});
       else
         ref<std::string>(f, s) = v.get<std::string>();
       return;
@@ -154,8 +155,9 @@ std::string top_name(const char* pointer) {
 
 bool is_group(const std::string& key) {
   const std::string prefix = "/" + key + "/";
-  return std::any_of(spec_fields().begin(), spec_fields().end(),
-                     [&](const SpecField& f) { return std::string(f.pointer).starts_with(prefix); });
+  return std::any_of(spec_fields().begin(), spec_fields().end(), [&](const SpecField& f) {
+    return std::string(f.pointer).starts_with(prefix);
+  });
 }
 
 // What a request may hold at its top level: the fields there, then the groups, in table order.
@@ -177,7 +179,8 @@ const std::string& top_level_names() {
 JobSpec base_of(const json& request, std::vector<FieldError>& errors) {
   if (!request.contains("preset")) return {};
   const json& p = request["preset"];
-  if (p.is_null()) return {};  // no preset: the defaults (what a normalised spec without one carries)
+  if (p.is_null())
+    return {};  // no preset: the defaults (what a normalised spec without one carries)
   if (!p.is_string()) {
     errors.push_back({"/preset", "must be a string, one of A-K"});
     return {};
@@ -316,7 +319,8 @@ JobSpec::JobSpec() : specimen(), material(), test(), numerics(), analysis() {
   std::vector<FieldError> errors;
   for (const SpecField& f : spec_fields()) set_field(f, f.default_value, *this, errors);
   // The defaults keep the table's own rules; one that did not would be a broken row.
-  if (!errors.empty()) throw std::logic_error(std::string("job spec table: ") + SpecError(errors).what());
+  if (!errors.empty())
+    throw std::logic_error(std::string("job spec table: ") + SpecError(errors).what());
 }
 
 const std::vector<std::string>& preset_names() {

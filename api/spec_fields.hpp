@@ -51,9 +51,9 @@ struct SpecPlace {
 // The place's type follows the kind: preset std::optional<std::string>, text std::string,
 // number and integer double, nullable std::optional<double>, boolean bool, displacements
 // std::vector<double> (a row of another pairing throws std::bad_variant_access on first use).
-using FieldPlace = std::variant<SpecPlace<std::optional<std::string>>, SpecPlace<std::string>,
-                                SpecPlace<double>, SpecPlace<std::optional<double>>,
-                                SpecPlace<bool>, SpecPlace<std::vector<double>>>;
+using FieldPlace =
+    std::variant<SpecPlace<std::optional<std::string>>, SpecPlace<std::string>, SpecPlace<double>,
+                 SpecPlace<std::optional<double>>, SpecPlace<bool>, SpecPlace<std::vector<double>>>;
 // Where to_setup puts a number or integer field's value times its unit's SI factor.
 using SetupPlace = double& (*)(DirectShearSetup&);
 

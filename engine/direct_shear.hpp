@@ -58,7 +58,7 @@ struct DirectShearSetup {
   // time_step_safety. It is not part of specimen_key(), so one consolidated specimen can be
   // sheared at several steps (the paired error study, docs/BENCHMARKS.md).
   double shear_time_step_safety = 0.0;
-  int threads = 0;  // unset: the World refuses fewer than 1
+  int threads = 0;         // unset: the World refuses fewer than 1
   std::uint64_t seed = 0;  // the caller's: every value is a valid seed, so none marks it unset
   // [choice] Area fraction the particle count is chosen for (the consolidated specimen then fills
   // about the box height): N = phi L H / mean disk area.

@@ -6,8 +6,8 @@
 
 #include "analysis/strain_grid.hpp"
 #include "engine/packing.hpp"
-#include "engine/world.hpp"
 #include "engine/support.hpp"
+#include "engine/world.hpp"
 
 using namespace shearbox;
 

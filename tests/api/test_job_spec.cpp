@@ -3,10 +3,13 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "api/job_spec.hpp"
 #include "api/spec_fields.hpp"
+#include "engine/errors.hpp"
+#include "support/small_preset_d.hpp"
 
 using namespace shearbox;
 using json = nlohmann::json;
@@ -38,7 +41,8 @@ TEST_CASE("an empty request gets every default, and the normalised spec parses t
   const json normal = to_json(s);
   CHECK(to_json(parse_job_spec(normal)) == normal);
   for (const SpecField& f : spec_fields()) {
-    CAPTURE(f.pointer);
+    const std::string field = f.pointer;
+    CAPTURE(field);
     CHECK(normal.contains(json::json_pointer(f.pointer)));
   }
 }
@@ -177,4 +181,94 @@ TEST_CASE("shear speed from the inertial number, and back") {
   // The laboratory's 1 mm/min would take ~10^13 particle-steps: refused with the limit named.
   CHECK(names(errors_of({{"test", {{"shear_velocity_mm_per_min", 1.0}}}}), "/test",
               "particle-steps"));
+}
+
+TEST_CASE("the specimen key follows exactly the fields the table marks as the specimen's") {
+  // Each field moved a little within its range, one at a time, on the small preset-D job: the
+  // consolidated specimen may be reused from the cache (specimen_key) across the change exactly
+  // when the table says the field is not an input of generation and consolidation.
+  const json base = test::small_preset_d();
+  const json normal = to_json(parse_job_spec(base));
+  const std::string key = specimen_key(to_setup(parse_job_spec(base)));
+  auto moved = [](const SpecField& f, double v) {
+    return v < f.max ? v + 0.01 * (f.max - v) : v - 0.01 * (v - f.min);
+  };
+  for (const SpecField& f : spec_fields()) {
+    const std::string field = f.pointer;
+    CAPTURE(field);
+    const json::json_pointer p(f.pointer);
+    const json& now = normal[p];
+    json changed = base;
+    switch (f.kind) {
+      case FieldKind::preset:
+        continue;  // another preset is other values of the fields below
+      case FieldKind::text:
+        changed[p] = "another";
+        break;
+      case FieldKind::number:
+        changed[p] = moved(f, now.get<double>());
+        break;
+      case FieldKind::integer:  // +2: threads 1 is what 0 (automatic) gives on this box
+        changed[p] = now.get<std::int64_t>() + 2;
+        break;
+      case FieldKind::nullable:
+        changed[p] = now.is_null() ? 0.5 * (f.min + f.max) : moved(f, now.get<double>());
+        break;
+      case FieldKind::boolean:
+        changed[p] = !now.get<bool>();
+        break;
+      case FieldKind::displacements:
+        changed[p] = {0.1};
+        break;
+    }
+    const JobSpec spec = parse_job_spec(changed);
+    REQUIRE(to_json(spec)[p] != now);
+    CHECK((specimen_key(to_setup(spec)) != key) == f.specimen);
+  }
+}
+
+TEST_CASE("the engine holds no shipped values: what the spec sets comes from the table") {
+  // A default-constructed setup has every spec-set quantity unset, and to_setup sets them all:
+  // the one set of shipped values is the table's (MODEL.md §10).
+  const DirectShearSetup unset;
+  CHECK(std::isnan(unset.box_length));
+  CHECK(std::isnan(unset.material.rolling_friction));
+  CHECK(std::isnan(unset.time_step_safety));
+  CHECK(std::isnan(WorldConfig{}.time_step.safety));
+  const DirectShearSetup d = to_setup(JobSpec{});
+  CHECK(d.material.rolling_friction == 0.1);
+  CHECK(d.time_step_safety == kShippedTimeStepSafety);
+  CHECK(d.box_length == 0.088);
+  for (double v : {d.box_length,
+                   d.box_height,
+                   d.thickness,
+                   d.d50,
+                   d.dmax_over_dmin,
+                   d.tooth_height,
+                   d.tooth_pitch,
+                   d.consolidation_friction,
+                   d.growth_friction,
+                   d.normal_stress,
+                   d.max_displacement,
+                   d.shear_velocity,
+                   d.record_interval,
+                   d.time_step_safety,
+                   d.material.density,
+                   d.material.shear_modulus,
+                   d.material.poisson,
+                   d.material.friction,
+                   d.material.wall_friction,
+                   d.material.rolling_friction,
+                   d.material.damping_ratio_normal,
+                   d.material.damping_ratio_shear})
+    CHECK_FALSE(std::isnan(v));
+  CHECK(d.threads >= 1);
+  // An engine input left unset is refused before anything runs.
+  CHECK_THROWS_AS(pair_coefficients(Material{}), InvalidSetup);
+  WorldConfig c;
+  c.thickness = 1.0;
+  CHECK_THROWS_AS(World(c, to_setup(JobSpec{}).material), InvalidSetup);  // no safety
+  c.time_step.safety = 0.5;
+  CHECK_THROWS_AS(World(c, Material{}), InvalidSetup);
+  CHECK_NOTHROW(World(c, to_setup(JobSpec{}).material));
 }

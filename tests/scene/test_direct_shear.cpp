@@ -7,9 +7,9 @@
 #include <cmath>
 
 #include "api/job_spec.hpp"
-#include "support/small_preset_d.hpp"
 #include "api/result_json.hpp"
 #include "engine/direct_shear.hpp"
+#include "support/small_preset_d.hpp"
 
 using namespace shearbox;
 using json = nlohmann::json;

@@ -5,9 +5,9 @@
 #include <doctest/doctest.h>
 
 #include "api/job_runner.hpp"
-#include "support/small_preset_d.hpp"
 #include "bench/spec_fuzz.hpp"
 #include "engine/errors.hpp"
+#include "support/small_preset_d.hpp"
 
 using namespace shearbox;
 using json = nlohmann::json;
