@@ -1,4 +1,4 @@
-// Random job specs within the valid ranges of the field table (api/job_spec.cpp), small enough
+// Random job specs within the valid ranges of the field table (api/spec_fields.cpp), small enough
 // to run in seconds: the fixed-seed fuzz of the stability suite (docs/STABILITY.md), shared by
 // bench/stability and tests/stability.
 #pragma once
