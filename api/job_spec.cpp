@@ -236,9 +236,9 @@ void resolve_defaults(const json& request, JobSpec& spec) {
                   [&](double u) { return u > spec.test.max_displacement_mm; });
   // The shearing stage's safety (job_spec.hpp, docs/NUMERICS.md §1): at the shipped
   // time_step_safety, the shipped value for the size ratio; at any other, every stage takes that
-  // one, as the field meant before the shearing stage had a default of its own. It depends on
-  // the values only, so a request that states a default normalises as one that leaves it out
-  // (the idempotency rule, docs/SERVICE.md).
+  // one (a request that chooses its own safety gets it for the whole run). It depends on the
+  // values only, so a request that states a default normalises as one that leaves it out (the
+  // idempotency rule, docs/SERVICE.md).
   if (!request.contains(json::json_pointer("/numerics/shear_time_step_safety")))
     spec.numerics.shear_time_step_safety =
         spec.numerics.time_step_safety == kShippedTimeStepSafety
