@@ -2,10 +2,14 @@ add_library(shearbox_analysis STATIC
   bands.cpp
   boundary.cpp
   dilatancy.cpp
+  energy_curves.cpp
   envelope.cpp
+  evaluation.cpp
   fabric.cpp
+  marked_columns.cpp
   relative_density.cpp
   strain_grid.cpp
+  window_peak.cpp
   window_series.cpp
   window_stress.cpp)
 target_include_directories(shearbox_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

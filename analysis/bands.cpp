@@ -126,4 +126,36 @@ BandSnapshot detect_band(const StrainFieldSnapshot& f, double half_height) {
   return b;
 }
 
+std::vector<std::pair<double, double>> localised_spans(const BandSnapshot& b) {
+  std::vector<std::pair<double, double>> spans;
+  const std::vector<BandColumnProfile>& c = b.columns;
+  for (std::size_t i = 0; i < c.size();) {
+    if (!c[i].localised) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 1 < c.size() && c[j + 1].localised) ++j;
+    spans.emplace_back(c[i].x, c[j].x);
+    i = j + 1;
+  }
+  return spans;
+}
+
+BandSummary band_summary(const std::vector<BandSnapshot>& snapshots, double d50) {
+  BandSummary s;
+  const BandSnapshot* reported = nullptr;
+  for (const BandSnapshot& b : snapshots)
+    if (b.spans && b.has_line) {
+      reported = &b;
+      if (!s.onset_mm) s.onset_mm = b.displacement * 1e3;
+    }
+  if (reported) {
+    s.angle_deg = deg(reported->angle);
+    s.thickness_d50 = reported->thickness / d50;
+    s.curvature_per_mm = reported->curvature * 1e-3;
+  }
+  return s;
+}
+
 }  // namespace shearbox

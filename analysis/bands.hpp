@@ -2,6 +2,8 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "analysis/strain_grid.hpp"
@@ -49,5 +51,15 @@ inline constexpr double kSpanFraction = 0.9;
 // Looks for the band among the rows with |y| <= half_height (the analysis window's height: the
 // band forms at the shear plane; the platen teeth strain the rows next to them too).
 BandSnapshot detect_band(const StrainFieldSnapshot& field, double half_height);
+
+// The runs of neighbouring localised columns of a snapshot, as (first x, last x) (unit: m).
+std::vector<std::pair<double, double>> localised_spans(const BandSnapshot& band);
+
+// The band a result reports (MODEL.md §7.5): the last snapshot whose band spans the box and has
+// a centre line; the onset is the first such snapshot. All empty when no snapshot has one.
+struct BandSummary {
+  std::optional<double> angle_deg, thickness_d50, curvature_per_mm, onset_mm;
+};
+BandSummary band_summary(const std::vector<BandSnapshot>& snapshots, double d50);
 
 }  // namespace shearbox

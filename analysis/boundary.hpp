@@ -56,6 +56,13 @@ std::vector<BoundaryPoint> boundary_curves(const std::vector<ShearRecord>& recor
 BoundaryParameters boundary_parameters(const std::vector<BoundaryPoint>& curves,
                                        const BoundaryAnalysisOptions& options = {});
 
+// [choice] Quasi-static when the upper and lower box forces agree to 5 % (MODEL.md §6): the
+// criterion for the default inertial number; above it the curves carry inertia.
+inline constexpr double kQuasiStaticMismatch = 0.05;
+inline bool is_quasi_static(const BoundaryParameters& b) {
+  return b.quasi_static_mismatch < kQuasiStaticMismatch;
+}
+
 // Index of the first record with displacement >= end - window_mm (0 when the run is shorter):
 // the records a laboratory averages for an end-of-travel value.
 std::size_t end_of_test_start(const std::vector<BoundaryPoint>& curves, double window_mm);

@@ -2,6 +2,7 @@
 // second-order Fourier series fitted by least squares over angular bins of the contact normal.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "analysis/tensor2.hpp"
@@ -28,6 +29,11 @@ struct Anisotropy {
   // sigma_xy = p (a sin 2theta_a + a_n sin 2theta_n + a_s sin 2theta_s) / 2.
   Sym2 rebuilt_stress;  // (unit: Pa), compression positive
 };
+
+// Centre of bin k of `bins` over the folded normal angles [0, 180) deg (the rose diagrams' bins).
+inline double bin_centre_deg(std::size_t k, std::size_t bins) {
+  return (static_cast<double>(k) + 0.5) * 180.0 / static_cast<double>(bins);
+}
 
 // Particle-particle contacts whose contact point lies in the window; normals folded into
 // [0, pi) (the shear force keeps its sign under the fold: both n and t flip). The shear force

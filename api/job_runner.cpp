@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "analysis/relative_density.hpp"
+#include "api/problem.hpp"
 #include "api/result_json.hpp"
 #include "engine/direct_shear.hpp"
 #include "engine/errors.hpp"
@@ -31,15 +32,23 @@ json out_of_reach_problem(const JobSpec& spec, const PreparationOutOfReach& e) {
   detail << "no preparation reaches relative_density " << *spec.specimen.relative_density
          << " % at " << spec.test.normal_stress_kPa << " kPa (within " << kRelativeDensityTolerance
          << " points); the closest was " << relative_density_percent(e.closest(), limits) << " %";
-  return {{"type", "/problems/preparation-out-of-reach"},
-          {"title", "The requested density cannot be prepared"},
-          {"status", 422},
-          {"detail", detail.str()},
-          {"errors",
-           json::array({{{"pointer", "/specimen/relative_density"}, {"detail", detail.str()}}})},
-          {"closest_relative_density", dr(e.closest())},
-          {"densest_relative_density", dr(e.densest())},
-          {"loosest_relative_density", dr(e.loosest())}};
+  json p = problem(422, "/problems/preparation-out-of-reach",
+                   "The requested density cannot be prepared", detail.str());
+  p["errors"] = json::array({{{"pointer", "/specimen/relative_density"}, {"detail", detail.str()}}});
+  p["closest_relative_density"] = dr(e.closest());
+  p["densest_relative_density"] = dr(e.densest());
+  p["loosest_relative_density"] = dr(e.loosest());
+  return p;
+}
+
+json instability_problem(const NumericalInstability& e) {
+  json p = problem(500, "/problems/numerical-instability",
+                   "The simulation became numerically unstable", e.what());
+  p["quantity"] = e.quantity();
+  p["value"] = e.value();
+  p["limit"] = e.limit();
+  p["step"] = e.step();
+  return p;
 }
 }  // namespace
 
@@ -70,34 +79,22 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
   try {
     run = run_direct_shear(setup, control, window.get(), cache);
   } catch (const NumericalInstability& e) {
-    throw JobFailed({{"type", "/problems/numerical-instability"},
-                     {"title", "The simulation became numerically unstable"},
-                     {"status", 500},
-                     {"detail", e.what()},
-                     {"quantity", e.quantity()},
-                     {"value", e.value()},
-                     {"limit", e.limit()},
-                     {"step", e.step()}});
+    throw JobFailed(instability_problem(e));
   } catch (const StageLimitExceeded& e) {
-    throw JobFailed({{"type", "/problems/stage-limit"},
-                     {"title", "A stage of the test did not finish"},
-                     {"status", 500},
-                     {"detail", e.what()}});
+    throw JobFailed(
+        problem(500, "/problems/stage-limit", "A stage of the test did not finish", e.what()));
   } catch (const PreparationOutOfReach& e) {
     throw JobFailed(out_of_reach_problem(spec, e));
   } catch (const InvalidSetup& e) {
-    throw JobFailed({{"type", "/problems/invalid-setup"},
-                     {"title", "The engine rejected the setup"},
-                     {"status", 500},
-                     {"detail", e.what()}});
+    throw JobFailed(
+        problem(500, "/problems/invalid-setup", "The engine rejected the setup", e.what()));
   }
   if (!run) return std::nullopt;
   if (control.on_progress) control.on_progress({"analysing", 0.0, run->steps, 0.0});
   if (window) window->finish();
-  const JobResult result = analyse(spec, *run, window.get());
+  const JobResult result = analyse(spec, *run, window.get(), setup.threads);
   JobOutput out;
   out.parameters = result.parameters;
-  out.parameters["threads"] = setup.threads;
   out.parameter_units = parameter_units();
   out.curves = curves_json(result.table);
   std::ostringstream csv;

@@ -6,6 +6,8 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "api/problem.hpp"
+
 namespace shearbox {
 
 using json = nlohmann::json;
@@ -16,10 +18,12 @@ int print_problem(int exit_code, const json& doc) {
 }
 
 int usage_problem(const std::string& detail, const char* usage) {
-  return print_problem(2, {{"type", "/problems/usage"},
-                           {"title", "Invalid command line"},
-                           {"status", 400},
-                           {"detail", detail + "\n" + usage}});
+  return print_problem(2, problem(400, "/problems/usage", "Invalid command line",
+                                  detail + "\n" + usage));
+}
+
+int io_problem(const std::string& what) {
+  return print_problem(1, problem(500, "/problems/io", "Cannot write results", "writing " + what));
 }
 
 namespace {
@@ -31,14 +35,7 @@ std::atomic<bool>& interrupt_flag() { return g_interrupted; }
 void cancel_on_sigint() { std::signal(SIGINT, on_sigint); }
 
 int spec_problem(const SpecError& e, const std::string& what) {
-  json errors = json::array();
-  for (const FieldError& f : e.errors())
-    errors.push_back({{"pointer", f.pointer}, {"detail", f.message}});
-  return print_problem(2, {{"type", "/problems/invalid-spec"},
-                           {"title", "The " + what + " is invalid"},
-                           {"status", 422},
-                           {"detail", "nothing was run"},
-                           {"errors", errors}});
+  return print_problem(2, invalid_spec_problem(e, what, "nothing was run"));
 }
 
 void SpecOptions::add_set(const std::string& s) {

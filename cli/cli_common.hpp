@@ -20,6 +20,8 @@ namespace shearbox {
 int print_problem(int exit_code, const nlohmann::json& doc);
 // A usage problem (exit code 2): the detail, then the command's usage text.
 int usage_problem(const std::string& detail, const char* usage);
+// The problem of results that cannot be written (exit code 1); `what` names the file or folder.
+int io_problem(const std::string& what);
 // The problem of a refused spec (422, each error a JSON pointer), exit code 2.
 int spec_problem(const SpecError& e, const std::string& what = "job spec");
 

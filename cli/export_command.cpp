@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "api/ags4.hpp"
+#include "api/problem.hpp"
 #include "api/series_spec.hpp"
 #include "cli_common.hpp"
 
@@ -104,10 +105,9 @@ int export_command(int argc, char** argv) {
   try {
     text = write_ags4(read_folder(dir));
   } catch (const std::exception& e) {
-    return print_problem(1, {{"type", "/problems/unreadable-results"},
-                             {"title", "The folder holds no readable results"},
-                             {"status", 500},
-                             {"detail", std::string(e.what()) + " (in " + dir + ")"}});
+    return print_problem(1, problem(500, "/problems/unreadable-results",
+                                    "The folder holds no readable results",
+                                    std::string(e.what()) + " (in " + dir + ")"));
   }
   if (out_file.empty()) {
     std::cout << text;
@@ -116,10 +116,8 @@ int export_command(int argc, char** argv) {
   std::ofstream out(out_file, std::ios::binary);
   out << text;
   if (!out)
-    return print_problem(1, {{"type", "/problems/io"},
-                             {"title", "Cannot write the file"},
-                             {"status", 500},
-                             {"detail", "writing " + out_file}});
+    return print_problem(
+        1, problem(500, "/problems/io", "Cannot write the file", "writing " + out_file));
   return 0;
 }
 

@@ -163,15 +163,9 @@ int run_command(int argc, char** argv) {
     return 130;
   }
   if (!write_job_files(out_dir, spec, *output))
-    return print_problem(1, {{"type", "/problems/io"},
-                             {"title", "Cannot write results"},
-                             {"status", 500},
-                             {"detail", "writing " + out_dir + "/result.json and curves.csv"}});
+    return io_problem(out_dir + "/result.json and curves.csv");
   if (!write_plots(result_document(spec, *output), plot_set, out_dir + "/plots"))
-    return print_problem(1, {{"type", "/problems/io"},
-                             {"title", "Cannot write results"},
-                             {"status", 500},
-                             {"detail", "writing the plots in " + out_dir + "/plots/"}});
+    return io_problem("the plots in " + out_dir + "/plots/");
   const json& p = output->parameters;
   std::printf(
       "peak phi_ds %.1f deg at %.2f mm, critical phi_ds %s, peak psi %.1f deg; "

@@ -170,13 +170,6 @@ std::vector<JobSlot> run_all(const SeriesSpec& series, int parallel, SeriesProgr
   return slots;
 }
 
-int io_problem(const std::string& path) {
-  return print_problem(1, {{"type", "/problems/io"},
-                           {"title", "Cannot write results"},
-                           {"status", 500},
-                           {"detail", "writing " + path}});
-}
-
 void print_envelope(const json& envelope) {
   for (const char* state : {"peak", "critical"}) {
     const json& e = envelope[state];

@@ -6,11 +6,6 @@ namespace shearbox::server {
 
 using json = nlohmann::json;
 
-json problem(int status, const std::string& type, const std::string& title,
-             const std::string& detail) {
-  return {{"type", type}, {"title", title}, {"status", status}, {"detail", detail}};
-}
-
 void send_problem(httplib::Response& res, const json& p) {
   res.status = p.value("status", 500);
   // Replace, not throw, on invalid UTF-8: a problem may quote the client's own bad bytes (a

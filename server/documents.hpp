@@ -1,5 +1,5 @@
-// The JSON documents of the service as values: RFC 9457 problems, the job status document and
-// its history form.
+// The JSON documents of the service as values: the job status document and its history form;
+// sending RFC 9457 problems (built by api/problem.hpp) and JSON bodies.
 #pragma once
 
 #include <optional>
@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/problem.hpp"
 #include "server/job_manager.hpp"
 #include "server/store.hpp"
 
@@ -16,9 +17,6 @@ struct Response;
 
 namespace shearbox::server {
 
-// An RFC 9457 problem document; `type` is a relative URI "/problems/<slug>".
-nlohmann::json problem(int status, const std::string& type, const std::string& title,
-                       const std::string& detail);
 // Sets status, Content-Type application/problem+json and the body.
 void send_problem(httplib::Response& res, const nlohmann::json& problem);
 void send_problem(httplib::Response& res, int status, const std::string& type,

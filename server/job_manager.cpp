@@ -6,6 +6,8 @@
 #include <exception>
 #include <thread>
 
+#include "api/parameter_list.hpp"
+#include "api/problem.hpp"
 #include "server/run_eta.hpp"
 #include "server/text.hpp"
 
@@ -16,14 +18,13 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// The key parameters of a succeeded job, shown in its status document.
+// The key parameters of a succeeded job, shown in its status document: those the parameter list
+// marks for the summary.
 json summary_of(const json& parameters) {
   json s = json::object();
-  for (const char* name :
-       {"peak_phi_ds_deg", "peak_displacement_mm", "peak_shear_stress_kPa", "peak_stress_ratio",
-        "critical_phi_ds_deg", "critical_state_reached", "critical_source", "peak_psi_deg",
-        "particle_count", "porosity", "wall_time_s"})
-    if (parameters.is_object() && parameters.contains(name)) s[name] = parameters[name];
+  if (!parameters.is_object()) return s;
+  for (const ParameterInfo& p : parameter_list())
+    if (p.in_summary && parameters.contains(p.name)) s[p.name] = parameters[p.name];
   return s;
 }
 
@@ -272,49 +273,98 @@ void JobManager::release_cores(int cores) {
   cores_cv_.notify_all();
 }
 
-void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomic<bool>>& cancel,
-                         std::uint64_t ticket) {
-  // Every path takes its turn for cores, with 0 cores when it will not run, so that the tickets
-  // behind it are served.
-  std::optional<JobRow> row;
+JobManager::Claim JobManager::load_job(const std::string& id, std::uint64_t ticket) {
+  Claim c;
   try {
-    row = store_.get(id);
+    c.row = store_.get(id);
   } catch (...) {
     acquire_cores(ticket, 0);  // a disk error must not stall the tickets behind this one
     throw;
   }
-  JobSpec spec;
-  int cores = 0;
-  std::optional<json> invalid;
-  if (row) {
-    try {
-      spec = parse_stored_job_spec(json::parse(row->request_json), config_.limits);
-      const int threads =
-          config_.threads_per_job > 0 ? config_.threads_per_job : to_setup(spec).threads;
-      cores = std::clamp(threads, 1, config_.cores);
-    } catch (const std::exception& e) {
-      // A stored request that no longer validates (e.g. limits lowered since it was accepted).
-      invalid = json{{"type", "/problems/invalid-stored-spec"},
-                     {"title", "The stored job spec is no longer valid"},
-                     {"status", 500},
-                     {"detail", e.what()}};
-    }
+  if (!c.row) return c;
+  try {
+    c.spec = parse_stored_job_spec(json::parse(c.row->request_json), config_.limits);
+    const int threads =
+        config_.threads_per_job > 0 ? config_.threads_per_job : to_setup(c.spec).threads;
+    c.cores = std::clamp(threads, 1, config_.cores);
+  } catch (const std::exception& e) {
+    // A stored request that no longer validates (e.g. limits lowered since it was accepted).
+    c.invalid = problem(500, "/problems/invalid-stored-spec",
+                        "The stored job spec is no longer valid", e.what());
   }
-  if (!acquire_cores(ticket, cores)) return;  // stopping: the job stays queued in the database
+  return c;
+}
+
+bool JobManager::start_running(const std::string& id, const JobRow& row) {
+  if (!store_.mark_running(id, now_rfc3339())) return false;
+  {
+    std::lock_guard lock(mutex_);
+    live_[id].status = "running";
+  }
+  changed_cv_.notify_all();
+  spdlog::info("job job_id={} transition=queued->running attempt={}", id, row.attempt);
+  return true;
+}
+
+void JobManager::store_failure(const std::string& id, const json& problem) {
+  store_.finish_failed(id, problem.dump(), now_rfc3339());
+  metrics_.observe_run("failed", 0.0, 0.0);
+}
+
+void JobManager::store_stopped(const std::string& id, const JobRow& row) {
+  bool by_user = false;
+  {
+    std::lock_guard lock(mutex_);
+    by_user = live_[id].cancel_requested;
+  }
+  if (by_user || config_.shutdown != ShutdownPolicy::requeue) {
+    store_.mark_cancelled(id, now_rfc3339());
+    metrics_.observe_run("cancelled", 0.0, 0.0);
+    spdlog::info("job job_id={} transition=running->cancelled", id);
+  } else {
+    store_.requeue(id, now_rfc3339());
+    spdlog::info("job job_id={} transition=running->queued reason=shutdown attempt={}", id,
+                 row.attempt + 1);
+  }
+}
+
+void JobManager::store_success(const std::string& id, const JobOutput& out,
+                               Clock::time_point t0) {
+  std::vector<std::pair<std::string, std::string>> sections;
+  sections.emplace_back("parameters", out.parameters.dump());
+  sections.emplace_back("parameter_units", out.parameter_units.dump());
+  sections.emplace_back("curves", out.curves.dump());
+  sections.emplace_back("curves_csv", out.curves_csv);
+  if (!out.bands.is_null()) sections.emplace_back("bands", out.bands.dump());
+  if (!out.fields.is_null()) sections.emplace_back("fields", out.fields.dump());
+  if (!out.columns.is_null()) sections.emplace_back("columns", out.columns.dump());
+  if (!out.fabric.is_null()) sections.emplace_back("fabric", out.fabric.dump());
+  store_.finish_succeeded(id, summary_of(out.parameters).dump(), sections, now_rfc3339());
+  const double wall = number_or(out.parameters, "wall_time_s",
+                                std::chrono::duration<double>(Clock::now() - t0).count());
+  metrics_.observe_run(
+      "succeeded",
+      number_or(out.parameters, "steps", 0.0) * number_or(out.parameters, "particle_count", 0.0),
+      wall);
+  spdlog::info("job job_id={} transition=running->succeeded wall_s={:.2f}", id, wall);
+}
+
+void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomic<bool>>& cancel,
+                         std::uint64_t ticket) {
+  // Every path takes its turn for cores, with 0 cores when it will not run, so that the tickets
+  // behind it are served.
+  const Claim claim = load_job(id, ticket);
+  if (!acquire_cores(ticket, claim.cores)) return;  // stopping: the job stays queued in the database
   struct Lease {
     JobManager& m;
     int n;
     ~Lease() {
       if (n > 0) m.release_cores(n);
     }
-  } lease{*this, cores};
-  if (!row || !store_.mark_running(id, now_rfc3339())) return;  // deleted or cancelled meanwhile
-  {
-    std::lock_guard lock(mutex_);
-    live_[id].status = "running";
-  }
-  changed_cv_.notify_all();
-  spdlog::info("job job_id={} transition=queued->running attempt={}", id, row->attempt);
+  } lease{*this, claim.cores};
+  if (!claim.row || !start_running(id, *claim.row)) return;  // deleted or cancelled meanwhile
+  const JobSpec& spec = claim.spec;
+  const std::optional<json>& invalid = claim.invalid;
   const Clock::time_point t0 = Clock::now();
 
   if (invalid) {
@@ -379,56 +429,17 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
   try {
     out = config_.runner(spec, control, config_.threads_per_job);
   } catch (const JobFailed& e) {
-    store_.finish_failed(id, e.problem().dump(), now_rfc3339());
-    metrics_.observe_run("failed", 0.0, 0.0);
+    store_failure(id, e.problem());
     spdlog::warn("job job_id={} transition=running->failed type={} detail=\"{}\"", id,
                  e.problem().value("type", ""), e.what());
     return;
   } catch (const std::exception& e) {
-    const json problem = {{"type", "/problems/internal"},
-                          {"title", "The run failed unexpectedly"},
-                          {"status", 500},
-                          {"detail", e.what()}};
-    store_.finish_failed(id, problem.dump(), now_rfc3339());
-    metrics_.observe_run("failed", 0.0, 0.0);
+    store_failure(id, problem(500, "/problems/internal", "The run failed unexpectedly", e.what()));
     spdlog::error("job job_id={} transition=running->failed detail=\"{}\"", id, e.what());
     return;
   }
-  if (!out) {
-    bool by_user = false;
-    {
-      std::lock_guard lock(mutex_);
-      by_user = live_[id].cancel_requested;
-    }
-    if (by_user || config_.shutdown != ShutdownPolicy::requeue) {
-      store_.mark_cancelled(id, now_rfc3339());
-      metrics_.observe_run("cancelled", 0.0, 0.0);
-      spdlog::info("job job_id={} transition=running->cancelled", id);
-    } else {
-      store_.requeue(id, now_rfc3339());
-      spdlog::info("job job_id={} transition=running->queued reason=shutdown attempt={}", id,
-                   row->attempt + 1);
-    }
-    return;
-  }
-
-  std::vector<std::pair<std::string, std::string>> sections;
-  sections.emplace_back("parameters", out->parameters.dump());
-  sections.emplace_back("parameter_units", out->parameter_units.dump());
-  sections.emplace_back("curves", out->curves.dump());
-  sections.emplace_back("curves_csv", out->curves_csv);
-  if (!out->bands.is_null()) sections.emplace_back("bands", out->bands.dump());
-  if (!out->fields.is_null()) sections.emplace_back("fields", out->fields.dump());
-  if (!out->columns.is_null()) sections.emplace_back("columns", out->columns.dump());
-  if (!out->fabric.is_null()) sections.emplace_back("fabric", out->fabric.dump());
-  store_.finish_succeeded(id, summary_of(out->parameters).dump(), sections, now_rfc3339());
-  const double wall = number_or(out->parameters, "wall_time_s",
-                                std::chrono::duration<double>(Clock::now() - t0).count());
-  metrics_.observe_run(
-      "succeeded",
-      number_or(out->parameters, "steps", 0.0) * number_or(out->parameters, "particle_count", 0.0),
-      wall);
-  spdlog::info("job job_id={} transition=running->succeeded wall_s={:.2f}", id, wall);
+  if (!out) return store_stopped(id, *claim.row);
+  store_success(id, *out, t0);
 }
 
 }  // namespace shearbox::server

@@ -117,6 +117,23 @@ class JobManager {
   void cancel_rest_of_series(const std::string& failed_id);
   void run_one(const std::string& id, const std::shared_ptr<std::atomic<bool>>& cancel,
                std::uint64_t ticket);
+  // The steps of run_one. A job leaving the queue: its row (none when deleted meanwhile), its
+  // spec and the cores it takes, or the problem of a stored spec that no longer validates.
+  struct Claim {
+    std::optional<JobRow> row;
+    JobSpec spec;
+    int cores = 0;
+    std::optional<nlohmann::json> invalid;
+  };
+  Claim load_job(const std::string& id, std::uint64_t ticket);
+  // Marks the job running in the database and in memory; false when it was cancelled meanwhile.
+  bool start_running(const std::string& id, const JobRow& row);
+  // How the run ended: failed with a problem document; stopped (cancelled, or requeued by a
+  // shutdown); succeeded, with every result section and the summary in one transaction.
+  void store_failure(const std::string& id, const nlohmann::json& problem);
+  void store_stopped(const std::string& id, const JobRow& row);
+  void store_success(const std::string& id, const JobOutput& out,
+                     std::chrono::steady_clock::time_point t0);
   // Waits for the ticket's turn and `cores` free cores (false if the manager stops first), takes
   // them, and passes the turn on. release_cores gives them back.
   bool acquire_cores(std::uint64_t ticket, int cores);

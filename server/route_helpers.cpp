@@ -77,14 +77,9 @@ std::optional<json> json_body(const Request& req, Response& res, const char* wha
 }
 
 void send_spec_errors(Response& res, const SpecError& e, const char* what) {
-  json errors = json::array();
-  for (const FieldError& f : e.errors())
-    errors.push_back({{"pointer", f.pointer}, {"detail", f.message}});
-  json doc = problem(422, "/problems/invalid-spec", std::string("The ") + what + " is invalid",
-                     "nothing was stored or run; each entry of errors names a field as a JSON "
-                     "pointer into the request");
-  doc["errors"] = errors;
-  send_problem(res, doc);
+  send_problem(res, invalid_spec_problem(e, what,
+                                         "nothing was stored or run; each entry of errors names a "
+                                         "field as a JSON pointer into the request"));
 }
 
 bool read_idempotency_key(const Request& req, Response& res, std::optional<std::string>& key) {
