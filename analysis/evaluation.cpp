@@ -32,8 +32,7 @@ Evaluation evaluate(const DirectShearResult& run, const EvaluationOptions& o,
     e.window_parameters = window_parameters(*e.window, e.boundary.critical_from_mm, o.anisotropy);
   evaluate_snapshots(run, o, e);
   if (o.bands) e.band_summary = band_summary(e.bands, o.d50);
-  for (const ShearSnapshot& snap : run.snapshots)
-    e.columns.push_back(marked_columns(run, snap));
+  for (const ShearSnapshot& snap : run.snapshots) e.columns.push_back(marked_columns(run, snap));
   return e;
 }
 

@@ -18,7 +18,7 @@ struct MarkedColumnProfile {
 };
 
 struct MarkedColumns {
-  double displacement = 0.0;  // of the snapshot, u (unit: m)
+  double displacement = 0.0;                 // of the snapshot, u (unit: m)
   std::vector<MarkedColumnProfile> columns;  // all kMarkedColumns (one without particles empty)
 };
 

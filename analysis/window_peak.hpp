@@ -30,9 +30,9 @@ struct WindowParameters {
   // Rowe's flow rule relates the peak stress ratio to the dilatancy there.
   std::size_t peak = 0;
   double peak_ratio_ps, peak_phi_ps_deg, peak_displacement_mm, peak_beta_deg;
-  double peak_ratio_ds, peak_phi_ds_deg;  // at the record of the largest (tau/sigma)_ds
-  double critical_phi_ps_deg;             // NaN when the boundary has no critical window
-  double theta_C_deg;                     // Mohr-Coulomb band orientation at the peak
+  double peak_ratio_ds, peak_phi_ds_deg;   // at the record of the largest (tau/sigma)_ds
+  double critical_phi_ps_deg;              // NaN when the boundary has no critical window
+  double theta_C_deg;                      // Mohr-Coulomb band orientation at the peak
   std::optional<PeakDilatancy> dilatancy;  // when the peak record's increment has one
   std::optional<PeakFabric> fabric;        // when asked for and fitted at the peak
 };

@@ -34,7 +34,8 @@ json out_of_reach_problem(const JobSpec& spec, const PreparationOutOfReach& e) {
          << " points); the closest was " << relative_density_percent(e.closest(), limits) << " %";
   json p = problem(422, "/problems/preparation-out-of-reach",
                    "The requested density cannot be prepared", detail.str());
-  p["errors"] = json::array({{{"pointer", "/specimen/relative_density"}, {"detail", detail.str()}}});
+  p["errors"] =
+      json::array({{{"pointer", "/specimen/relative_density"}, {"detail", detail.str()}}});
   p["closest_relative_density"] = dr(e.closest());
   p["densest_relative_density"] = dr(e.densest());
   p["loosest_relative_density"] = dr(e.loosest());

@@ -30,11 +30,14 @@ struct ParameterInputs {
 // When a parameter is present: always, or only with the evaluation it comes from.
 enum class ParameterSource { run, window, fabric, bands, runner };
 
+// Where a parameter is shown besides the parameters document: only there, also in the job's
+// status document (`summary`), or also in the bands document.
+enum class ParameterShown { results, summary, bands_document };
+
 struct ParameterInfo {
   const char* name;
   const char* unit;  // "" for a number without unit, a flag or a text
-  bool in_summary;   // shown in the job's status document (`summary`)
-  bool in_bands;     // repeated in the bands document
+  ParameterShown shown;
   ParameterSource source;
   nlohmann::json (*value)(const ParameterInputs&);  // null where undefined
 };

@@ -242,7 +242,8 @@ CurveTable curve_table(const Evaluation& e, const AnalysisSpec& an) {
 json bands_document(const json& parameters, json snapshots) {
   json doc = json::object();
   for (const ParameterInfo& info : parameter_list())
-    if (info.in_bands) doc[info.name] = parameters.value(info.name, json(nullptr));
+    if (info.shown == ParameterShown::bands_document)
+      doc[info.name] = parameters.value(info.name, json(nullptr));
   doc["snapshots"] = std::move(snapshots);
   return doc;
 }

@@ -43,7 +43,8 @@ struct JobResult {
 // window measurements of the run when the spec asked for them (else null); `threads`, the
 // threads the run used, is a parameter when given.
 JobResult analyse(const JobSpec& spec, const DirectShearResult& run,
-                  const WindowRecorder* window = nullptr, std::optional<int> threads = std::nullopt);
+                  const WindowRecorder* window = nullptr,
+                  std::optional<int> threads = std::nullopt);
 
 // {"columns": {name: [values...]}, "units": {name: unit}} in MODEL.md §9 column order.
 nlohmann::json curves_json(const CurveTable& table);

@@ -18,8 +18,8 @@ int print_problem(int exit_code, const json& doc) {
 }
 
 int usage_problem(const std::string& detail, const char* usage) {
-  return print_problem(2, problem(400, "/problems/usage", "Invalid command line",
-                                  detail + "\n" + usage));
+  return print_problem(
+      2, problem(400, "/problems/usage", "Invalid command line", detail + "\n" + usage));
 }
 
 int io_problem(const std::string& what) {

@@ -105,9 +105,9 @@ int export_command(int argc, char** argv) {
   try {
     text = write_ags4(read_folder(dir));
   } catch (const std::exception& e) {
-    return print_problem(1, problem(500, "/problems/unreadable-results",
-                                    "The folder holds no readable results",
-                                    std::string(e.what()) + " (in " + dir + ")"));
+    return print_problem(
+        1, problem(500, "/problems/unreadable-results", "The folder holds no readable results",
+                   std::string(e.what()) + " (in " + dir + ")"));
   }
   if (out_file.empty()) {
     std::cout << text;

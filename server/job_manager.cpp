@@ -24,7 +24,8 @@ json summary_of(const json& parameters) {
   json s = json::object();
   if (!parameters.is_object()) return s;
   for (const ParameterInfo& p : parameter_list())
-    if (p.in_summary && parameters.contains(p.name)) s[p.name] = parameters[p.name];
+    if (p.shown == ParameterShown::summary && parameters.contains(p.name))
+      s[p.name] = parameters[p.name];
   return s;
 }
 
@@ -328,8 +329,7 @@ void JobManager::store_stopped(const std::string& id, const JobRow& row) {
   }
 }
 
-void JobManager::store_success(const std::string& id, const JobOutput& out,
-                               Clock::time_point t0) {
+void JobManager::store_success(const std::string& id, const JobOutput& out, Clock::time_point t0) {
   std::vector<std::pair<std::string, std::string>> sections;
   sections.emplace_back("parameters", out.parameters.dump());
   sections.emplace_back("parameter_units", out.parameter_units.dump());
@@ -354,7 +354,8 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
   // Every path takes its turn for cores, with 0 cores when it will not run, so that the tickets
   // behind it are served.
   const Claim claim = load_job(id, ticket);
-  if (!acquire_cores(ticket, claim.cores)) return;  // stopping: the job stays queued in the database
+  // Stopping: the job stays queued in the database.
+  if (!acquire_cores(ticket, claim.cores)) return;
   struct Lease {
     JobManager& m;
     int n;

@@ -33,7 +33,7 @@ set_target_properties(engine_tests PROPERTIES SHEARBOX_HOT ON)
 
 shearbox_test(api_tests api/test_job_spec.cpp api/test_analysis_switches.cpp
              api/test_critical_state.cpp api/test_preparation.cpp api/test_series_spec.cpp
-             api/test_ags4.cpp)
+             api/test_ags4.cpp api/test_parameter_list.cpp)
 shearbox_test(analysis_tests
   analysis/test_window_stress.cpp
   analysis/test_strain.cpp

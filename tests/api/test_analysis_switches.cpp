@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include "api/job_runner.hpp"
+#include "api/parameter_list.hpp"
 
 using namespace shearbox;
 using json = nlohmann::json;
@@ -35,6 +36,16 @@ TEST_CASE("analyses off leave no outputs, on produce them, boundary results unch
                         "flow_rule_phi_ps_deg", "band_angle_deg", "peak_a"}) {
     CHECK_FALSE(off->parameters.contains(k));
     CHECK(on->parameters.contains(k));
+  }
+  // With every analysis on, the parameters are exactly the list's names (the runner's threads
+  // included); off, the window, fabric and band ones are left out, the rest stay.
+  CHECK(on->parameters.size() == parameter_list().size());
+  for (const ParameterInfo& p : parameter_list()) {
+    const std::string name = p.name;
+    CAPTURE(name);
+    CHECK(on->parameters.contains(p.name));
+    const bool always = p.source == ParameterSource::run || p.source == ParameterSource::runner;
+    CHECK(off->parameters.contains(p.name) == always);
   }
   CHECK(off->fields.is_null());
   CHECK(off->bands.is_null());
