@@ -52,11 +52,21 @@ PeakFabric peak_fabric(const Anisotropy& f, const StressState& s) {
 
 }  // namespace
 
-std::size_t window_peak_record(const std::vector<WindowRecord>& w) {
+namespace {
+std::size_t first_largest(const std::vector<WindowRecord>& w, double StressState::*ratio) {
   std::size_t peak = 0;
   for (std::size_t k = 0; k < w.size(); ++k)
-    if (w[k].stress.ratio_ps > w[peak].stress.ratio_ps) peak = k;
+    if (w[k].stress.*ratio > w[peak].stress.*ratio) peak = k;
   return peak;
+}
+}  // namespace
+
+std::size_t window_peak_record(const std::vector<WindowRecord>& w) {
+  return first_largest(w, &StressState::ratio_ps);
+}
+
+std::size_t window_peak_ds_record(const std::vector<WindowRecord>& w) {
+  return first_largest(w, &StressState::ratio_ds);
 }
 
 // Fewer than 3 contacts leave the three-coefficient fits undetermined (analysis/fabric.cpp).
@@ -66,9 +76,7 @@ WindowParameters window_parameters(const std::vector<WindowRecord>& w,
                                    const std::optional<double>& critical_from_mm, bool fabric) {
   WindowParameters p{};
   p.peak = window_peak_record(w);
-  std::size_t peak_ds = 0;
-  for (std::size_t k = 0; k < w.size(); ++k)
-    if (w[k].stress.ratio_ds > w[peak_ds].stress.ratio_ds) peak_ds = k;
+  const std::size_t peak_ds = window_peak_ds_record(w);
   const WindowRecord& r = w[p.peak];
   const StressState& s = r.stress;
   p.peak_ratio_ps = s.ratio_ps;

@@ -37,8 +37,9 @@ struct WindowParameters {
   std::optional<PeakFabric> fabric;        // when asked for and fitted at the peak
 };
 
-// Index of the first record with the largest (tau/sigma)_ps; 0 for no records.
+// Index of the first record with the largest (tau/sigma)_ps, or (tau/sigma)_ds; 0 for no records.
 std::size_t window_peak_record(const std::vector<WindowRecord>& records);
+std::size_t window_peak_ds_record(const std::vector<WindowRecord>& records);
 
 // The fabric of a record was fitted: it was measured and had enough contacts (MODEL.md §7.4).
 bool fabric_fitted(const std::optional<Anisotropy>& fabric);

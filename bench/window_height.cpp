@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/window_peak.hpp"
 #include "api/job_runner.hpp"
 #include "api/result_json.hpp"
 
@@ -94,11 +95,7 @@ int main(int argc, char** argv) {
   std::printf("height_mm  peak_ratio_ds  phi_ds_deg  at_mm  peak_ratio_ps  phi_ps_deg  at_mm\n");
   for (std::size_t k = 0; k < heights.size(); ++k) {
     const auto& w = extra[k]->records();
-    std::size_t ids = 0, ips = 0;
-    for (std::size_t i = 0; i < w.size(); ++i) {
-      if (w[i].stress.ratio_ds > w[ids].stress.ratio_ds) ids = i;
-      if (w[i].stress.ratio_ps > w[ips].stress.ratio_ps) ips = i;
-    }
+    const std::size_t ids = window_peak_ds_record(w), ips = window_peak_record(w);
     std::printf("%9.1f  %13.3f  %10.1f  %5.2f  %13.3f  %10.1f  %5.2f\n", heights[k],
                 w[ids].stress.ratio_ds, deg(w[ids].stress.phi_ds), w[ids].displacement * 1e3,
                 w[ips].stress.ratio_ps, deg(w[ips].stress.phi_ps), w[ips].displacement * 1e3);
