@@ -13,14 +13,16 @@ namespace shearbox {
 namespace {
 using json = nlohmann::json;
 
+// A curve column read from one member of a per-record value.
+template <class Point>
 struct Column {
   const char* name;
   const char* unit;
-  double BoundaryPoint::*member;
+  double Point::*member;
 };
 // MODEL.md §9 `curves` columns that the boundary analysis produces, in its order, plus the
 // area-corrected stresses (MODEL.md §6). Window and fabric columns arrive with that analysis.
-constexpr Column kColumns[] = {
+constexpr Column<BoundaryPoint> kColumns[] = {
     {"displacement_mm", "mm", &BoundaryPoint::displacement_mm},
     {"stress_ratio", "", &BoundaryPoint::stress_ratio},
     {"stress_ratio_lower", "", &BoundaryPoint::stress_ratio_lower},
@@ -32,7 +34,20 @@ constexpr Column kColumns[] = {
     {"normal_stress_corrected_kPa", "kPa", &BoundaryPoint::normal_stress_corrected_kPa},
     {"vertical_displacement_mm", "mm", &BoundaryPoint::vertical_displacement_mm},
     {"platen_rotation_deg", "deg", &BoundaryPoint::platen_rotation_deg},
+};
+// The last column, after the window and fabric ones, as in MODEL.md §9.
+constexpr Column<BoundaryPoint> kLastColumns[] = {
     {"coordination_number", "", &BoundaryPoint::coordination_number},
+};
+// MODEL.md §9's energy columns (MODEL.md §8), in its order.
+constexpr Column<EnergyPoint> kEnergyColumns[] = {
+    {"boundary_work_J", "J", &EnergyPoint::boundary_work_J},
+    {"kinetic_energy_J", "J", &EnergyPoint::kinetic_energy_J},
+    {"elastic_energy_J", "J", &EnergyPoint::elastic_energy_J},
+    {"normal_dissipation_J", "J", &EnergyPoint::normal_dissipation_J},
+    {"tangential_dissipation_J", "J", &EnergyPoint::tangential_dissipation_J},
+    {"rolling_dissipation_J", "J", &EnergyPoint::rolling_dissipation_J},
+    {"energy_residual_J", "J", &EnergyPoint::energy_residual_J},
 };
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -42,35 +57,12 @@ json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr
 // documents small: the shortest round-trip form of a rounded double has few digits.
 double rounded(double v) { return std::round(v * 1e6) / 1e6; }
 
-void add_boundary_columns(const std::vector<BoundaryPoint>& curves, CurveTable& t) {
-  for (const Column& c : kColumns) {
-    if (std::string_view(c.name) == "coordination_number") continue;  // last, as in §7
+template <class Point, std::size_t N>
+void add_columns(const std::vector<Point>& points, const Column<Point> (&columns)[N],
+                 CurveTable& t) {
+  for (const Column<Point>& c : columns) {
     CurveColumn col{c.name, c.unit, {}};
-    for (const BoundaryPoint& p : curves) col.values.push_back(p.*(c.member));
-    t.push_back(std::move(col));
-  }
-}
-
-struct EnergyColumn {
-  const char* name;
-  double EnergyPoint::*member;
-};
-// MODEL.md §9's energy columns (MODEL.md §8), in its order; each term in J.
-constexpr EnergyColumn kEnergyColumns[] = {
-    {"boundary_work_J", &EnergyPoint::boundary_work_J},
-    {"kinetic_energy_J", &EnergyPoint::kinetic_energy_J},
-    {"elastic_energy_J", &EnergyPoint::elastic_energy_J},
-    {"normal_dissipation_J", &EnergyPoint::normal_dissipation_J},
-    {"tangential_dissipation_J", &EnergyPoint::tangential_dissipation_J},
-    {"rolling_dissipation_J", &EnergyPoint::rolling_dissipation_J},
-    {"energy_residual_J", &EnergyPoint::energy_residual_J},
-};
-
-void add_energy_columns(const std::vector<EnergyPoint>& energy, CurveTable& t) {
-  if (energy.empty()) return;
-  for (const EnergyColumn& c : kEnergyColumns) {
-    CurveColumn col{c.name, "J", {}};
-    for (const EnergyPoint& e : energy) col.values.push_back(e.*(c.member));
+    for (const Point& p : points) col.values.push_back(p.*(c.member));
     t.push_back(std::move(col));
   }
 }
@@ -229,12 +221,10 @@ EvaluationOptions evaluation_options(const JobSpec& spec, const DirectShearSetup
 // The curves in MODEL.md §9's order: boundary, energy, window and fabric, coordination number.
 CurveTable curve_table(const Evaluation& e, const AnalysisSpec& an) {
   CurveTable t;
-  add_boundary_columns(e.curves, t);
-  add_energy_columns(e.energy, t);
+  add_columns(e.curves, kColumns, t);
+  if (!e.energy.empty()) add_columns(e.energy, kEnergyColumns, t);  // none without records
   if (e.window) add_window_columns(*e.window, an.window, an.anisotropy, t);
-  CurveColumn z{"coordination_number", "", {}};
-  for (const BoundaryPoint& q : e.curves) z.values.push_back(q.coordination_number);
-  t.push_back(std::move(z));
+  add_columns(e.curves, kLastColumns, t);
   return t;
 }
 
