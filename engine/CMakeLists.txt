@@ -24,6 +24,9 @@ add_custom_command(
           -P ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint.cmake
   DEPENDS ${fingerprint_inputs} ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint.cmake
   COMMENT "engine fingerprint for specimen checkpoints")
+# Its own target too, so that a tree configured only for source checks (scripts/check-house) can
+# make the one generated header without building the engine.
+add_custom_target(shearbox_engine_fingerprint DEPENDS ${fingerprint_header})
 
 add_library(shearbox_engine STATIC ${SHEARBOX_ENGINE_SOURCES} ${fingerprint_header})
 target_include_directories(shearbox_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..

@@ -49,27 +49,6 @@ using detail::insert_job;
 using detail::read_job_row;
 using detail::select_jobs;
 
-// A reader connection borrowed from the pool for the length of one query function.
-class Store::Lease {
- public:
-  Lease(Store& s, Connection* c) : s_(s), c_(c) {}
-  ~Lease() {
-    {
-      std::lock_guard lock(s_.pool_mutex_);
-      s_.free_.push_back(c_);
-    }
-    s_.pool_cv_.notify_one();
-  }
-  Lease(const Lease&) = delete;
-  Lease& operator=(const Lease&) = delete;
-  Connection& operator*() { return *c_; }
-  Connection* operator->() { return c_; }
-
- private:
-  Store& s_;
-  Connection* c_;
-};
-
 Store::Store(const std::string& path, int readers, int busy_timeout_ms) {
   writer_ = std::make_unique<Connection>(path, false, busy_timeout_ms);
   migrate(*writer_);

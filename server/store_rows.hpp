@@ -1,7 +1,8 @@
-// The jobs table's row mapping, shared by the store's files (store.cpp, series_store.cpp); not
-// for use outside the store.
+// What the store's files (store.cpp, series_store.cpp) share: the jobs table's row mapping and
+// the reader lease; not for use outside the store.
 #pragma once
 
+#include <mutex>
 #include <string>
 
 #include "server/sqlite.hpp"
@@ -16,3 +17,28 @@ JobRow read_job_row(const Statement& s);
 void insert_job(Connection& db, const JobRow& row);
 
 }  // namespace shearbox::server::detail
+
+namespace shearbox::server {
+
+// A reader connection borrowed from the pool for the length of one query function.
+class Store::Lease {
+ public:
+  Lease(Store& s, Connection* c) : s_(s), c_(c) {}
+  ~Lease() {
+    {
+      std::lock_guard lock(s_.pool_mutex_);
+      s_.free_.push_back(c_);
+    }
+    s_.pool_cv_.notify_one();
+  }
+  Lease(const Lease&) = delete;
+  Lease& operator=(const Lease&) = delete;
+  Connection& operator*() { return *c_; }
+  Connection* operator->() { return c_; }
+
+ private:
+  Store& s_;
+  Connection* c_;
+};
+
+}  // namespace shearbox::server
