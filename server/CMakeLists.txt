@@ -23,9 +23,11 @@ add_custom_command(
   VERBATIM)
 
 add_library(shearbox_server STATIC
-  sqlite.cpp migrations.cpp store.cpp series_store.cpp text.cpp metrics.cpp job_manager.cpp run_eta.cpp documents.cpp
-  service.cpp route_helpers.cpp routes.cpp series_document.cpp series_routes.cpp export_routes.cpp
-  openapi.cpp plot_routes.cpp page_routes.cpp ${_embedded} ${_embedded_pages})
+  sqlite.cpp migrations.cpp store.cpp series_store.cpp timestamps.cpp job_id.cpp history_cursor.cpp
+  content_hash.cpp metrics.cpp job_manager.cpp run_eta.cpp documents.cpp series_document.cpp
+  service.cpp request_guards.cpp http_errors.cpp route_dispatch.cpp route_table.cpp
+  route_helpers.cpp job_routes.cpp result_routes.cpp service_routes.cpp series_routes.cpp
+  export_routes.cpp plot_routes.cpp page_routes.cpp openapi.cpp ${_embedded} ${_embedded_pages})
 target_include_directories(shearbox_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shearbox_server
   PUBLIC shearbox_api shearbox_plots PkgConfig::HTTPLIB SQLite::SQLite3 spdlog::spdlog Threads::Threads

@@ -1,4 +1,4 @@
-// AGS4 export routes (issue 25): a succeeded job, or a succeeded series with its envelope, as
+// AGS4 export routes: a succeeded job, or a succeeded series with its envelope, as
 // an AGS4 file (api/ags4.hpp).
 #include <httplib.h>
 
@@ -8,15 +8,9 @@
 #include "server/documents.hpp"
 #include "server/route_helpers.hpp"
 #include "server/series_document.hpp"
-#include "server/service.hpp"
-#include "server/text.hpp"
+#include "server/timestamps.hpp"
 
 namespace shearbox::server {
-
-using json = nlohmann::json;
-using httplib::Request;
-using httplib::Response;
-using Params = std::vector<std::string>;
 
 namespace {
 
@@ -58,60 +52,60 @@ void send_ags4(Response& res, const std::string& id, const Ags4Export& d) {
   res.set_content(write_ags4(d), "text/plain; charset=us-ascii");
 }
 
+void export_job(const RouteContext& c, const Request& req, Response& res, const Params& p) {
+  const std::string& id = p.at(0);
+  if (!ags4_format(req, res)) return;
+  const std::optional<JobRow> job = succeeded_job(c.store, res, id);
+  if (!job) return;
+  Ags4Export d = export_header(id, job->label, job->request_json);
+  d.specimens.push_back(stored_specimen(c.store, *job));
+  send_ags4(res, id, d);
+}
+
+void export_series(const RouteContext& c, const Request& req, Response& res, const Params& p) {
+  const std::string& id = p.at(0);
+  if (!ags4_format(req, res)) return;
+  const std::optional<SeriesRow> s = find_series(c.store, res, id);
+  if (!s) return;
+  const json envelope = s->envelope_json ? json::parse(*s->envelope_json) : json(nullptr);
+  if (s->status != "succeeded" || !envelope.is_object() || envelope.contains("error")) {
+    json doc = problem(
+        409, "/problems/no-envelope", "The series has no envelope yet",
+        "series " + id + " is " + s->status + "; it can be exported once every job has succeeded");
+    doc["series_status"] = s->status;
+    return send_problem(res, doc);
+  }
+  Ags4Export d = export_header(id, s->label, s->request_json);
+  d.envelope = envelope;
+  for (const JobRow& job : c.store.series_jobs(id))
+    d.specimens.push_back(stored_specimen(c.store, job));
+  std::sort(d.specimens.begin(), d.specimens.end(), [](const auto& a, const auto& b) {
+    return a.member.normal_stress_kPa < b.member.normal_stress_kPa;
+  });
+  send_ags4(res, id, d);
+}
+
 }  // namespace
 
-void Service::build_export_routes() {
-  Store& store = *store_;
-
-  routes_.push_back(
-      {"GET",
-       "/v1/jobs/{id}/export",
-       "exportJob",
-       "A succeeded job as an AGS4 file (PROJ, TRAN, LOCA, SAMP, SHBG, SHBT, ABBR, TYPE, UNIT)",
-       {{"format", "string", "ags4 (the default)"}},
-       {200, 400, 404, 409},
-       false,
-       [this, &store](const Request& req, Response& res, const Params& p) {
-         const std::string& id = p.at(0);
-         if (!ags4_format(req, res)) return;
-         const std::optional<JobRow> job = succeeded_job(res, id);
-         if (!job) return;
-         Ags4Export d = export_header(id, job->label, job->request_json);
-         d.specimens.push_back(stored_specimen(store, *job));
-         send_ags4(res, id, d);
-       }});
-
-  routes_.push_back(
-      {"GET",
-       "/v1/series/{id}/export",
-       "exportSeries",
-       "A succeeded series as an AGS4 file: SHBG with the envelope's c' and phi', SHBT per "
-       "specimen",
-       {{"format", "string", "ags4 (the default)"}},
-       {200, 400, 404, 409},
-       false,
-       [&store](const Request& req, Response& res, const Params& p) {
-         const std::string& id = p.at(0);
-         if (!ags4_format(req, res)) return;
-         const std::optional<SeriesRow> s = is_job_id(id) ? store.get_series(id) : std::nullopt;
-         if (!s) return series_not_found(res, id);
-         const json envelope = s->envelope_json ? json::parse(*s->envelope_json) : json(nullptr);
-         if (s->status != "succeeded" || !envelope.is_object() || envelope.contains("error")) {
-           json doc = problem(409, "/problems/no-envelope", "The series has no envelope yet",
-                              "series " + id + " is " + s->status +
-                                  "; it can be exported once every job has succeeded");
-           doc["series_status"] = s->status;
-           return send_problem(res, doc);
-         }
-         Ags4Export d = export_header(id, s->label, s->request_json);
-         d.envelope = envelope;
-         for (const JobRow& job : store.series_jobs(id))
-           d.specimens.push_back(stored_specimen(store, job));
-         std::sort(d.specimens.begin(), d.specimens.end(), [](const auto& a, const auto& b) {
-           return a.member.normal_stress_kPa < b.member.normal_stress_kPa;
-         });
-         send_ags4(res, id, d);
-       }});
+std::vector<Route> export_routes(const RouteContext& c) {
+  return {
+      {.method = "GET",
+       .path = "/v1/jobs/{id}/export",
+       .operation_id = "exportJob",
+       .summary =
+           "A succeeded job as an AGS4 file (PROJ, TRAN, LOCA, SAMP, SHBG, SHBT, ABBR, TYPE, UNIT)",
+       .query = {{"format", "string", "ags4 (the default)"}},
+       .responses = {200, 400, 404, 409},
+       .handler = bind_handler(c, export_job)},
+      {.method = "GET",
+       .path = "/v1/series/{id}/export",
+       .operation_id = "exportSeries",
+       .summary = "A succeeded series as an AGS4 file: SHBG with the envelope's c' and phi', SHBT "
+                  "per specimen",
+       .query = {{"format", "string", "ags4 (the default)"}},
+       .responses = {200, 400, 404, 409},
+       .handler = bind_handler(c, export_series)},
+  };
 }
 
 }  // namespace shearbox::server

@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "server/run_eta.hpp"
-#include "server/text.hpp"
+#include "server/timestamps.hpp"
 
 namespace shearbox::server {
 

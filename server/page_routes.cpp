@@ -7,14 +7,8 @@
 #include "server/documents.hpp"
 #include "server/pages.hpp"
 #include "server/route_helpers.hpp"
-#include "server/service.hpp"
-#include "server/text.hpp"
 
 namespace shearbox::server {
-
-using httplib::Request;
-using httplib::Response;
-using Params = std::vector<std::string>;
 
 namespace {
 
@@ -24,7 +18,8 @@ const PageAsset* find_asset(std::string_view name) {
   return nullptr;
 }
 
-// The same bytes for the life of the binary: an ETag lets a browser revalidate with a 304.
+// The same bytes for the life of the binary: an ETag lets a browser revalidate with a 304. The
+// status is left to httplib, which answers a Range request for an asset with 206.
 void send_asset(const Request& req, Response& res, const PageAsset& a) {
   const std::string etag = etag_of(std::string(a.body));
   res.set_header("ETag", etag);
@@ -42,43 +37,50 @@ void send_asset(const Request& req, Response& res, const PageAsset& a) {
   res.set_content(std::string(a.body), std::string(a.content_type));
 }
 
+// Every page is the one shell; its script renders the page from the API.
+void get_page(const RouteContext&, const Request& req, Response& res, const Params&) {
+  send_asset(req, res, *find_asset("shell.html"));
+}
+
+void get_page_asset(const RouteContext&, const Request& req, Response& res, const Params& p) {
+  const PageAsset* a = find_asset(p.at(0));
+  if (!a || a->name == "shell.html")
+    return send_problem(res, 404, "/problems/not-found", "Not found",
+                        "no page asset '" + p.at(0) + "'");
+  send_asset(req, res, *a);
+}
+
+Route page(const RouteContext& c, const char* path, const char* operation_id, const char* summary) {
+  return {.method = "GET",
+          .path = path,
+          .operation_id = operation_id,
+          .summary = summary,
+          .responses = {200, 304},
+          .handler = bind_handler(c, get_page),
+          .content_type = "text/html",
+          .open = true};
+}
+
 }  // namespace
 
-void Service::build_page_routes() {
-  auto shell = [](const Request& req, Response& res, const Params&) {
-    send_asset(req, res, *find_asset("shell.html"));
+std::vector<Route> page_routes(const RouteContext& c) {
+  return {
+      page(c, "/", "pageHistory", "Page: the job history with filters (HTML)"),
+      page(c, "/submit", "pageSubmit", "Page: the form to submit a job (HTML)"),
+      page(c, "/jobs/{id}", "pageJob",
+           "Page: one job, its progress, parameters, plots and downloads (HTML)"),
+      page(c, "/series", "pageSeriesList", "Page: the test series, newest first (HTML)"),
+      page(c, "/series/{id}", "pageSeries",
+           "Page: one series, its jobs' progress, the envelope and its plot (HTML)"),
+      {.method = "GET",
+       .path = "/pages/{file}",
+       .operation_id = "getPageAsset",
+       .summary = "The pages' script and style sheet",
+       .responses = {200, 304, 404},
+       .handler = bind_handler(c, get_page_asset),
+       .content_type = "text/javascript",
+       .open = true},
   };
-  auto page = [&shell](const char* path, const char* id, const char* summary) {
-    Route r{"GET", path, id, summary, {}, {200, 304}, false, shell};
-    r.content_type = "text/html";
-    r.open = true;
-    return r;
-  };
-  routes_.push_back(page("/", "pageHistory", "Page: the job history with filters (HTML)"));
-  routes_.push_back(page("/submit", "pageSubmit", "Page: the form to submit a job (HTML)"));
-  routes_.push_back(page("/jobs/{id}", "pageJob",
-                         "Page: one job, its progress, parameters, plots and downloads (HTML)"));
-  routes_.push_back(
-      page("/series", "pageSeriesList", "Page: the test series, newest first (HTML)"));
-  routes_.push_back(page("/series/{id}", "pageSeries",
-                         "Page: one series, its jobs' progress, the envelope and its plot (HTML)"));
-  Route asset{"GET",
-              "/pages/{file}",
-              "getPageAsset",
-              "The pages' script and style sheet",
-              {},
-              {200, 304, 404},
-              false,
-              [](const Request& req, Response& res, const Params& p) {
-                const PageAsset* a = find_asset(p.at(0));
-                if (!a || a->name == "shell.html")
-                  return send_problem(res, 404, "/problems/not-found", "Not found",
-                                      "no page asset '" + p.at(0) + "'");
-                send_asset(req, res, *a);
-              }};
-  asset.content_type = "text/javascript";
-  asset.open = true;
-  routes_.push_back(std::move(asset));
 }
 
 }  // namespace shearbox::server

@@ -1,19 +1,19 @@
 #include "server/route_helpers.hpp"
 
 #include <httplib.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 
+#include "server/content_hash.hpp"
 #include "server/documents.hpp"
-#include "server/text.hpp"
+#include "server/history_cursor.hpp"
+#include "server/job_id.hpp"
+#include "server/timestamps.hpp"
 
 namespace shearbox::server {
-
-using json = nlohmann::json;
-using httplib::Request;
-using httplib::Response;
 
 std::optional<int> int_param(const Request& req, Response& res, const char* name, int fallback,
                              int lo, int hi) {
@@ -34,6 +34,14 @@ void invalid_query(Response& res, const std::string& name, const std::string& de
   json doc = problem(400, "/problems/invalid-query", "Invalid query parameter", detail);
   doc["errors"] = json::array({{{"parameter", name}, {"detail", detail}}});
   send_problem(res, doc);
+}
+
+bool json_or_csv_format(const Request& req, Response& res) {
+  if (!req.has_param("format")) return true;
+  const std::string format = req.get_param_value("format");
+  if (format == "csv" || format == "json") return true;
+  invalid_query(res, "format", "format must be json or csv");
+  return false;
 }
 
 std::string percent_encode(const std::string& s) {
@@ -115,6 +123,94 @@ void send_refusal(Response& res, JobManager::SubmitResult outcome, std::size_t q
                "nothing was stored; retry once it is back");
 }
 
+JobRow queued_job_row(const JobSpec& spec, const std::string& label, const std::string& now) {
+  JobRow r;
+  r.id = new_job_id();
+  r.status = "queued";
+  r.preset = spec.preset;
+  r.label = label;
+  r.request_json = to_json(spec).dump();
+  r.body_hash = fnv1a_hex(r.request_json);
+  r.created = now;
+  r.updated = now;
+  return r;
+}
+
+void not_found(Response& res, const Resource& what, const std::string& id) {
+  const std::string noun = what.noun;
+  send_problem(
+      res, 404, "/problems/" + noun + "-not-found", "No such " + noun,
+      "there is no " + noun + " '" + id + "' (" + noun + " ids are 16 lower-case hex digits)");
+}
+
+void send_submitted(Response& res, const Resource& what, const std::string& id, bool created,
+                    const json& doc) {
+  res.set_header("Location", std::string(what.collection) + "/" + id);
+  if (!created) res.set_header("Idempotent-Replayed", "true");
+  send_json(res, created ? 201 : 200, doc);
+}
+
+void send_idempotency_conflict(Response& res, const Resource& what, const std::string& id) {
+  const std::string noun = what.noun;
+  json doc = problem(409, "/problems/idempotency-conflict",
+                     "Idempotency-Key reused with a different request",
+                     "the key was first used for " + noun + " " + id + " with another " + noun +
+                         " spec; use a new key for a new " + noun);
+  doc[noun + "_id"] = id;
+  send_problem(res, doc);
+}
+
+void send_deletion(Response& res, Store::DeleteResult result, const Resource& what,
+                   const std::string& id) {
+  const std::string noun = what.noun;
+  switch (result) {
+    case Store::DeleteResult::deleted:
+      res.status = 204;
+      spdlog::info("{} {}_id={} transition=deleted", noun, noun, id);
+      return;
+    case Store::DeleteResult::not_found:
+    case Store::DeleteResult::in_series:
+      return not_found(res, what, id);
+    case Store::DeleteResult::not_finished:
+      return send_problem(res, 409, "/problems/not-finished", "The " + noun + " has not finished",
+                          "cancel " + noun + " " + id + " first (POST " + what.collection + "/" +
+                              id + "/cancel), then delete it");
+  }
+}
+
+std::optional<JobRow> succeeded_job(Store& store, Response& res, const std::string& id) {
+  std::optional<JobRow> row = is_job_id(id) ? store.get(id) : std::nullopt;
+  if (!row) {
+    not_found(res, kJob, id);
+    return std::nullopt;
+  }
+  if (row->status != "succeeded") {
+    json doc =
+        problem(409, "/problems/no-results", "The job has no results",
+                "job " + id + " is " + row->status + "; results exist once it has succeeded");
+    doc["job_status"] = row->status;
+    send_problem(res, doc);
+    return std::nullopt;
+  }
+  return row;
+}
+
+std::optional<SeriesRow> find_series(Store& store, Response& res, const std::string& id) {
+  std::optional<SeriesRow> s = is_job_id(id) ? store.get_series(id) : std::nullopt;
+  if (!s) not_found(res, kSeries, id);
+  return s;
+}
+
+std::vector<QueryParam> history_parameters() {
+  return {{"limit", "integer", "page size, 1-200 (default 50)"},
+          {"cursor", "string", "next_cursor of the previous page"},
+          {"status", "string", "queued, running, succeeded, failed or cancelled"},
+          {"preset", "string", "preset name A-K"},
+          {"label", "string", "exact label"},
+          {"created_after", "string", "RFC 3339 date-time (exclusive)"},
+          {"created_before", "string", "RFC 3339 date-time (exclusive)"}};
+}
+
 std::optional<HistoryQuery> history_query(const Request& req, Response& res) {
   HistoryQuery q;
   const std::optional<int> limit = int_param(req, res, "limit", 50, 1, 200);
@@ -181,31 +277,16 @@ void send_tagged(const Request& req, Response& res, const std::string& body) {
   res.set_content(body, "application/json");
 }
 
+void send_csv(Response& res, const std::string& filename, const std::string& csv) {
+  res.set_header("Content-Disposition", "inline; filename=\"" + filename + "\"");
+  res.set_content(csv, "text/csv; charset=utf-8; header=present");
+}
+
 void send_svg(Response& res, const std::string& svg) {
   res.set_header("Cache-Control", "private, max-age=3600");
   res.set_header("Content-Security-Policy", "default-src 'none'; style-src 'unsafe-inline'");
   res.set_header("X-Content-Type-Options", "nosniff");
   res.set_content(svg, "image/svg+xml; charset=utf-8");
-}
-
-void job_not_found(Response& res, const std::string& id) {
-  send_problem(res, 404, "/problems/job-not-found", "No such job",
-               "there is no job '" + id + "' (job ids are 16 lower-case hex digits)");
-}
-
-std::vector<QueryParam> history_parameters() {
-  return {{"limit", "integer", "page size, 1-200 (default 50)"},
-          {"cursor", "string", "next_cursor of the previous page"},
-          {"status", "string", "queued, running, succeeded, failed or cancelled"},
-          {"preset", "string", "preset name A-K"},
-          {"label", "string", "exact label"},
-          {"created_after", "string", "RFC 3339 date-time (exclusive)"},
-          {"created_before", "string", "RFC 3339 date-time (exclusive)"}};
-}
-
-void series_not_found(Response& res, const std::string& id) {
-  send_problem(res, 404, "/problems/series-not-found", "No such series",
-               "there is no series '" + id + "' (series ids are 16 lower-case hex digits)");
 }
 
 }  // namespace shearbox::server

@@ -1,27 +1,19 @@
 // `shearbox serve`: the HTTP service (docs/SERVICE.md) on cpp-httplib, over the job store
-// (SQLite) and the job manager (queue + workers). One route table drives the routing, the 405
-// answers and the OpenAPI document, so the document lists exactly what is served.
+// (SQLite) and the job manager (queue + workers), answering the route table (route_table.hpp).
 #pragma once
 
-#include <atomic>
-#include <functional>
 #include <memory>
-#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "server/httplib_fwd.hpp"
 #include "server/job_manager.hpp"
 #include "server/metrics.hpp"
+#include "server/route_table.hpp"
 #include "server/store.hpp"
-
-namespace httplib {
-class Server;
-struct Request;
-struct Response;
-}  // namespace httplib
 
 namespace shearbox::server {
 
@@ -38,29 +30,6 @@ struct ServiceConfig {
   int retry_after_s = 5;  // Retry-After of a 429
   int db_readers = 4;
   int busy_timeout_ms = 5000;
-};
-
-// One route: method, OpenAPI path template ("/v1/jobs/{id}"), the documentation the OpenAPI
-// document is built from, and the handler. The routing regex is derived from the template.
-struct QueryParam {
-  std::string name, type, description;
-};
-struct Route {
-  std::string method;
-  std::string path;
-  std::string operation_id;
-  std::string summary;
-  std::vector<QueryParam> query;
-  std::vector<int> responses;
-  bool json_body = false;  // takes a spec as its request body
-  std::function<void(const httplib::Request&, httplib::Response&,
-                     const std::vector<std::string>& path_params)>
-      handler;
-  std::string body_schema = "JobSpec";  // the request body's schema in the OpenAPI document
-  std::string content_type = "application/json";  // of a 2xx body, for the OpenAPI document
-  // Served without the bearer token: the pages' static shells and assets, which hold no data
-  // (their script asks for the token and sends it with every API request; docs/SERVICE.md).
-  bool open = false;
 };
 
 class Service {
@@ -86,15 +55,8 @@ class Service {
   int port() const { return port_; }
 
  private:
-  void build_routes();
-  void build_series_routes();       // series_routes.cpp
-  void build_export_routes();       // export_routes.cpp
-  void build_plot_routes();         // server/plot_routes.cpp
-  void build_series_plot_routes();  // server/plot_routes.cpp
-  void build_page_routes();         // server/page_routes.cpp
-  // The job if it has succeeded; otherwise answers 404 or 409 itself and returns nothing.
-  std::optional<JobRow> succeeded_job(httplib::Response& res, const std::string& id) const;
   void install();
+  void log_request(const httplib::Request& req, const httplib::Response& res);
   std::string route_label(const std::string& path) const;
   bool is_open_path(const std::string& path) const;  // a route served without the token
 
@@ -109,8 +71,7 @@ class Service {
   std::thread listener_;
   int port_ = -1;
   bool stopped_ = false;
-  int long_polls_limit_ = 8;
-  std::shared_ptr<std::atomic<int>> long_polls_ = std::make_shared<std::atomic<int>>(0);
+  LongPolls long_polls_;
 };
 
 }  // namespace shearbox::server

@@ -1,11 +1,14 @@
 // Storage: migrations from every earlier schema version, refusal of a newer database, STRICT
-// tables, and the small text formats (timestamps, ids, cursors).
+// tables, and the small text formats (timestamps, ids, cursors, the content hash).
 #include <sqlite3.h>
 
+#include "server/content_hash.hpp"
+#include "server/history_cursor.hpp"
+#include "server/job_id.hpp"
 #include "server/migrations.hpp"
 #include "server/sqlite.hpp"
 #include "server/store.hpp"
-#include "server/text.hpp"
+#include "server/timestamps.hpp"
 #include "support.hpp"
 
 using namespace shearbox;
@@ -169,4 +172,13 @@ TEST_CASE("cursors round-trip and a changed cursor is refused") {
   }
   CHECK_FALSE(decode_cursor("nonsense"));
   CHECK_FALSE(decode_cursor(""));
+}
+
+TEST_CASE("the content hash is FNV-1a 64-bit") {
+  // The published test vectors of FNV-1a 64 (offset basis for the empty input).
+  CHECK(fnv1a_hex("") == "cbf29ce484222325");
+  CHECK(fnv1a_hex("a") == "af63dc4c8601ec8c");
+  CHECK(fnv1a_hex("foobar") == "85944171f73967e8");
+  CHECK(lower_hex(0xabc, 6) == "000abc");
+  CHECK(lower_hex(0x12345, 4) == "2345");  // the low digits only
 }

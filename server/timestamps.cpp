@@ -1,10 +1,8 @@
-#include "server/text.hpp"
+#include "server/timestamps.hpp"
 
 #include <cctype>
-#include <charconv>
 #include <cstdio>
 #include <ctime>
-#include <random>
 
 namespace shearbox::server {
 
@@ -19,24 +17,6 @@ bool digits(std::string_view s, std::size_t pos, std::size_t n, int& out) {
   }
   out = v;
   return true;
-}
-
-std::uint64_t fnv1a(std::string_view data) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (const char c : data) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-std::string hex(std::uint64_t v, int width) {
-  std::string s(static_cast<std::size_t>(width), '0');
-  for (int k = width - 1; k >= 0; --k) {
-    s[static_cast<std::size_t>(k)] = "0123456789abcdef"[v & 0xf];
-    v >>= 4;
-  }
-  return s;
 }
 
 }  // namespace
@@ -111,38 +91,5 @@ std::optional<std::string> normalise_rfc3339(std::string_view s) {
                   std::chrono::milliseconds(millis);
   return format_rfc3339(tp);
 }
-
-std::string new_job_id() {
-  std::random_device rd;
-  const std::uint64_t v = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
-  return hex(v, 16);
-}
-
-bool is_job_id(std::string_view s) {
-  if (s.size() != 16) return false;
-  for (const char c : s)
-    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
-  return true;
-}
-
-std::string encode_cursor(std::int64_t seq) {
-  std::string cursor = "c";
-  cursor += hex(static_cast<std::uint64_t>(seq), 12);
-  const std::string check = hex(fnv1a(cursor) & 0xffff, 4);
-  cursor += check;
-  return cursor;
-}
-
-std::optional<std::int64_t> decode_cursor(std::string_view c) {
-  if (c.size() != 17 || c[0] != 'c') return std::nullopt;
-  const std::string_view body = c.substr(0, 13);
-  if (hex(fnv1a(body) & 0xffff, 4) != c.substr(13)) return std::nullopt;
-  std::uint64_t v = 0;
-  const auto [p, ec] = std::from_chars(body.data() + 1, body.data() + body.size(), v, 16);
-  if (ec != std::errc() || p != body.data() + body.size()) return std::nullopt;
-  return static_cast<std::int64_t>(v);
-}
-
-std::string fnv1a_hex(std::string_view data) { return hex(fnv1a(data), 16); }
 
 }  // namespace shearbox::server
