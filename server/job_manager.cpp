@@ -9,7 +9,7 @@
 #include "api/parameter_list.hpp"
 #include "api/problem.hpp"
 #include "server/run_eta.hpp"
-#include "server/text.hpp"
+#include "server/timestamps.hpp"
 
 namespace shearbox::server {
 
