@@ -92,7 +92,7 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
                      {"detail", e.what()}});
   }
   if (!run) return std::nullopt;
-  if (control.on_progress) control.on_progress({"analysing", 0.0, run->steps, 0.0});
+  if (control.on_progress) control.on_progress({Stage::analysing, 0.0, run->steps, 0.0});
   if (window) window->finish();
   const JobResult result = analyse(spec, *run, window.get());
   JobOutput out;
@@ -107,7 +107,7 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
   out.fields = result.fields;
   out.columns = result.columns;
   out.fabric = result.fabric;
-  if (control.on_progress) control.on_progress({"analysing", 1.0, run->steps, 0.0});
+  if (control.on_progress) control.on_progress({Stage::analysing, 1.0, run->steps, 0.0});
   return out;
 }
 

@@ -41,7 +41,7 @@ class JobFailed : public std::runtime_error {
 
 // Runs the job. `threads_override` > 0 replaces numerics.threads (the service's
 // --threads-per-job). Returns nothing when cancelled through `control.cancel`; throws JobFailed
-// when the run fails. Reports the stage "analysing" through control.on_progress at the end.
+// when the run fails. Reports Stage::analysing through control.on_progress at the end.
 // With a cache the consolidated specimen is looked up and stored there (the results are the
 // same either way; the parameter specimen_from_cache says which happened).
 std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,

@@ -69,7 +69,9 @@ int main(int argc, char** argv) {
   control.on_progress = [](const Progress& p) {
     static int last = -1;
     const int pc = static_cast<int>(p.fraction * 10);
-    if (pc != last) std::fprintf(stderr, "%.*s %d0%%\n", int(p.stage.size()), p.stage.data(), pc);
+    if (pc == last) return;
+    const std::string_view name = stage_name(p.stage);
+    std::fprintf(stderr, "%.*s %d0%%\n", int(name.size()), name.data(), pc);
     last = pc;
   };
   const auto run = run_direct_shear(setup, control, &fan);

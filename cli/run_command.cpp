@@ -9,7 +9,9 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "api/job_runner.hpp"
@@ -68,11 +70,11 @@ class ProgressBar {
   ProgressBar() : tty_(isatty(fileno(stderr)) != 0) {}
   void operator()(const Progress& p) {
     const int percent = static_cast<int>(p.fraction * 100.0);
+    const std::string_view name = stage_name(p.stage);
     if (tty_) {
       const int filled = percent / 4;
-      std::fprintf(stderr, "\r%-13.*s [%-25s] %3d%%", static_cast<int>(p.stage.size()),
-                   p.stage.data(), std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                   percent);
+      std::fprintf(stderr, "\r%-13.*s [%-25s] %3d%%", static_cast<int>(name.size()), name.data(),
+                   std::string(static_cast<std::size_t>(filled), '#').c_str(), percent);
       std::fflush(stderr);
       if (p.fraction >= 1.0) std::fputc('\n', stderr);
       return;
@@ -80,16 +82,15 @@ class ProgressBar {
     // Plain lines: one per stage start and per tenth of the stage.
     const int decile = percent / 10;
     if (stage_ != p.stage || decile != decile_) {
-      std::fprintf(stderr, "%.*s %d%%\n", static_cast<int>(p.stage.size()), p.stage.data(),
-                   decile * 10);
-      stage_ = std::string(p.stage);
+      std::fprintf(stderr, "%.*s %d%%\n", static_cast<int>(name.size()), name.data(), decile * 10);
+      stage_ = p.stage;
       decile_ = decile;
     }
   }
 
  private:
   bool tty_;
-  std::string stage_;
+  std::optional<Stage> stage_;
   int decile_ = -1;
 };
 

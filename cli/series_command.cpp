@@ -92,8 +92,7 @@ class SeriesProgress {
   void report(std::size_t k, const Progress& p) {
     std::lock_guard lock(mutex_);
     const double elapsed = std::chrono::duration<double>(Clock::now() - starts_[k]).count();
-    left_[k] = etas_[k].update(server::stage_index(p.stage), std::clamp(p.fraction, 0.0, 1.0),
-                               p.step, elapsed);
+    left_[k] = etas_[k].update(p.stage, std::clamp(p.fraction, 0.0, 1.0), p.step, elapsed);
     fractions_[k] = etas_[k].overall_fraction();
     print();
   }

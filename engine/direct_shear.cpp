@@ -12,6 +12,7 @@
 
 #include "errors.hpp"
 #include "packing.hpp"
+#include "platen_servo.hpp"
 
 namespace shearbox {
 
@@ -74,49 +75,6 @@ WorldConfig world_config(const DirectShearSetup& s) {
   c.threads = s.threads;
   return c;
 }
-
-// Servo of the top platen (MODEL.md §5.3): v = g (e + sum e / n_i), g = alpha A / (sum kn dt +
-// sum c_n), and a spin servo to zero net moment of the same form with k_rot ~ L^2 / 12. The
-// gain counts the dashpots too (with the springs alone it flips sign every step) and the
-// integral term carries a dilating specimen's steady velocity; MODEL.md §5.3 has the measured
-// choice of alpha 0.5 and n_i = 50 steps. Speeds are capped at 1e-4 d50 of travel per step; the
-// integral is held within the cap.
-class PlatenServo {
- public:
-  explicit PlatenServo(const DirectShearSetup& s) : s_(s), area_(s.box_length * s.thickness) {}
-  double v_integral() const { return v_integral_; }
-  double w_integral() const { return w_integral_; }
-  void restore(double v_integral, double w_integral) {
-    v_integral_ = v_integral;
-    w_integral_ = w_integral;
-  }
-  double stress(const World& w) const { return w.walls().bodies()[kPlaten].force.y / area_; }
-  void operator()(World& w) {
-    WallBody& p = w.walls().bodies()[kPlaten];
-    const double dt = w.dt(), v_max = 1e-4 * s_.d50 / dt, L = s_.box_length;
-    if (p.contacts == 0 || p.stiffness_sum <= 0.0) {
-      p.velocity = {0.0, -v_max};  // find the specimen
-      p.omega = 0.0;
-      v_integral_ = w_integral_ = 0.0;
-      return;
-    }
-    const double integral_steps = s_.servo_integral_steps;
-    const double response = p.stiffness_sum * dt + p.damping_sum;  // N per (m/s) over one step
-    const double g = s_.servo_gain * area_ / response;
-    const double e = stress(w) - s_.normal_stress;
-    v_integral_ = std::clamp(v_integral_ + g * e / integral_steps, -v_max, v_max);
-    p.velocity = {0.0, std::clamp(g * e + v_integral_, -v_max, v_max)};
-    const double w_max = v_max / (0.5 * L);
-    const double g_r = s_.servo_gain / (response * L * L / 12.0);
-    w_integral_ = std::clamp(w_integral_ + g_r * p.moment / integral_steps, -w_max, w_max);
-    p.omega = std::clamp(g_r * p.moment + w_integral_, -w_max, w_max);
-  }
-
- private:
-  const DirectShearSetup& s_;
-  double area_;
-  double v_integral_ = 0.0, w_integral_ = 0.0;
-};
 
 // The grains' material during radius growth and during consolidation (docs/SCENE.md).
 Material with_friction(Material m, double friction) {
@@ -201,15 +159,40 @@ struct Plateau {
   }
 };
 
-// Stages 1 and 2 (MODEL.md §5.1, §5.2): generation by radius expansion and consolidation under the
-// servo. Returns false when cancelled; the world is left at consolidation's end, still damped.
-template <class Report>
-bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,
-                   const RunControl& control, std::int64_t steps_before, Report& report,
-                   SpecimenState& specimen) {
-  // 1. Generation: disks at reduced size between the tooth tips, grown against the fixed platen
-  //    to a quarter of the target stress.
-  report("generating", 0.0);
+std::unique_ptr<World> new_world(const DirectShearSetup& s) {
+  auto w = std::make_unique<World>(world_config(s), growth_material(s));
+  build_box(*w, s);
+  return w;
+}
+
+// What the stages of one run share: the setup as asked, the caller's control, the platen servo,
+// and the world. A preparation to a density makes a new world per try; the steps of the earlier
+// ones count in the progress and the work budget.
+struct Run {
+  Run(const DirectShearSetup& s, const RunControl& c)
+      : setup(s), control(c), servo(s, kPlaten), world(new_world(s)), budget(budget_note(c)) {}
+  const DirectShearSetup& setup;
+  const RunControl& control;
+  PlatenServo servo;
+  std::unique_ptr<World> world;
+  std::int64_t earlier_steps = 0;
+  std::string budget;  // budget_note(control)
+
+  std::int64_t steps() const { return earlier_steps + world->step_count(); }
+  void report(Stage stage, double fraction) const {
+    if (control.on_progress) control.on_progress({stage, fraction, steps(), world->time()});
+  }
+  // Lowers a stage's step cap to what is left of the budget for `particles`.
+  void cap(std::int64_t& max_steps, std::string_view& reason, std::size_t particles) const {
+    capped_by_budget(max_steps, reason, budget_steps_left(control, particles, steps()), budget);
+  }
+};
+
+// Stage 1, generation (MODEL.md §5.1): disks at reduced size between the tooth tips, grown
+// against the fixed platen to a fraction of the target stress. Returns false when cancelled.
+bool prepare(Run& run, const DirectShearSetup& s) {
+  World& w = *run.world;
+  run.report(Stage::generating, 0.0);
   const Sizes d = sizes(s);
   const double half = 0.5 * s.box_height, h = s.tooth_height;
   const PlacementSpec placement{{0.0, -half + h},
@@ -222,28 +205,31 @@ bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,
   GrowthSpec growth;
   growth.target_stress = s.growth_stress_fraction * s.normal_stress;
   growth.steps_per_event = static_cast<std::int64_t>(20.0 * std::max(1.0, s.box_height / 0.01));
-  const std::size_t n = direct_shear_particle_count(s);
-  const std::string budget = budget_note(control);
-  capped_by_budget(growth.max_steps, growth.limit_reason,
-                   budget_steps_left(control, n, steps_before + w.step_count()), budget);
+  run.cap(growth.max_steps, growth.limit_reason, direct_shear_particle_count(s));
   if (grow_to_stress(
-          w, growth, [&](const World& world) { return servo.stress(world); },
-          [&] { return control.cancelled(); }) < 0)
+          w, growth, [&](const World& world) { return run.servo.stress(world); },
+          [&] { return run.control.cancelled(); }) < 0)
     return false;
-  report("generating", 1.0);
+  run.report(Stage::generating, 1.0);
+  return true;
+}
 
-  // 2. Consolidation under the servo with mu_p, PFC local damping 0.7 for static equilibrium.
+// Stage 2, consolidation (MODEL.md §5.2): under the servo with mu_p, PFC local damping 0.7 for
+// static equilibrium. Returns false when cancelled; the world is left at consolidation's end,
+// still damped, and `specimen` holds what was measured there.
+bool consolidate(Run& run, const DirectShearSetup& s, SpecimenState& specimen) {
+  World& w = *run.world;
+  PlatenServo& servo = run.servo;
   w.set_material(consolidation_material(s));
   w.set_local_damping(0.7);
   std::int64_t held = 0;
-  Stage consolidate;
-  consolidate.name = "consolidating";
-  consolidate.max_steps = s.max_consolidation_steps;
-  capped_by_budget(consolidate.max_steps, consolidate.limit_reason,
-                   budget_steps_left(control, n, steps_before + w.step_count()), budget);
-  consolidate.before_step = [&](World& world) { servo(world); };
+  StagePlan consolidation;
+  consolidation.stage = Stage::consolidating;
+  consolidation.max_steps = s.max_consolidation_steps;
+  run.cap(consolidation.max_steps, consolidation.limit_reason, direct_shear_particle_count(s));
+  consolidation.before_step = [&](World& world) { servo(world); };
   Plateau plateau;
-  consolidate.done = [&](const World& world) {
+  consolidation.done = [&](const World& world) {
     const double err = std::abs(servo.stress(world) / s.normal_stress - 1.0);
     // The unbalanced-force pass costs a sweep over the particles: look every 50 steps.
     const bool look = world.step_count() % 50 == 0;
@@ -253,12 +239,12 @@ bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,
     return held > s.equilibrium_hold_steps ||
            plateau.reached(s, at_stress, look, ratio, world.walls().bodies()[kPlaten].position.y);
   };
-  consolidate.fraction = [&](const World& world) {
+  consolidation.fraction = [&](const World& world) {
     return 0.9 * std::min(1.0, servo.stress(world) / s.normal_stress) +
            0.1 * static_cast<double>(held) / static_cast<double>(s.equilibrium_hold_steps);
   };
   const std::int64_t before_consolidation = w.step_count();
-  if (run_stage(w, consolidate, control) == RunOutcome::cancelled) return false;
+  if (run_stage(w, consolidation, run.control) == RunOutcome::cancelled) return false;
   specimen = measure_specimen(w, s);
   specimen.normal_stress = servo.stress(w);
   specimen.consolidation_steps = w.step_count() - before_consolidation;
@@ -267,10 +253,10 @@ bool make_specimen(World& w, const DirectShearSetup& s, PlatenServo& servo,
   return true;
 }
 
-std::unique_ptr<World> new_world(const DirectShearSetup& s) {
-  auto w = std::make_unique<World>(world_config(s), growth_material(s));
-  build_box(*w, s);
-  return w;
+// Stages 1 and 2 in the run's world, for `s` (the run's setup or a try of a preparation to a
+// density). Returns false when cancelled.
+bool make_specimen(Run& run, const DirectShearSetup& s, SpecimenState& specimen) {
+  return prepare(run, s) && consolidate(run, s, specimen);
 }
 
 // The search of "Preparation to a density" (docs/SCENE.md): preparations at p in
@@ -279,12 +265,10 @@ std::unique_ptr<World> new_world(const DirectShearSetup& s) {
 // the bracket is not measured, the next try is that end (which also shows a target out of
 // reach); then the next p interpolates linearly between the ends (bisecting where the
 // interpolation would hug an end). Each try runs in a new world, left in `world`: the one that
-// landed is the specimen. Returns false when cancelled; `earlier_steps` counts the work of the
+// landed is the specimen. Returns false when cancelled; run.earlier_steps counts the work of the
 // tries before it.
-template <class Report>
-bool prepare_to_void_ratio(const DirectShearSetup& s, PlatenServo& servo, const RunControl& control,
-                           Report& report, SpecimenState& specimen, std::unique_ptr<World>& world,
-                           std::int64_t& earlier_steps) {
+bool prepare_to_void_ratio(Run& run, SpecimenState& specimen) {
+  const DirectShearSetup& s = run.setup;
   struct End {
     double p, e;
     bool measured;
@@ -298,11 +282,10 @@ bool prepare_to_void_ratio(const DirectShearSetup& s, PlatenServo& servo, const 
     const PreparationFrictions f = preparation_frictions(p);
     trial.growth_friction = f.growth;
     trial.consolidation_friction = f.consolidation;
-    if (tries > 1) earlier_steps += world->step_count();
-    world = new_world(trial);
-    servo.restore(0.0, 0.0);
-    if (!make_specimen(*world, trial, servo, control, earlier_steps, report, specimen))
-      return false;
+    if (tries > 1) run.earlier_steps += run.world->step_count();
+    run.world = new_world(trial);
+    run.servo.restore(0.0, 0.0);
+    if (!make_specimen(run, trial, specimen)) return false;
     const double e = specimen.void_ratio, gap = e - s.target_void_ratio;
     if (!(std::abs(closest - s.target_void_ratio) <= std::abs(gap))) closest = e;
     if (std::abs(gap) <= s.target_void_ratio_tolerance) {
@@ -330,6 +313,183 @@ bool prepare_to_void_ratio(const DirectShearSetup& s, PlatenServo& servo, const 
       p = lo.p + std::clamp(t, 0.1, 0.9) * (hi.p - lo.p);
     }
   }
+}
+
+// The specimen: restored from the cache when it holds one under the setup's key, else prepared
+// and consolidated (to a target density when one is set) and stored there. Returns false when
+// cancelled; the world is left at consolidation's end.
+bool obtain_specimen(Run& run, SpecimenCache* cache, DirectShearResult& r) {
+  const DirectShearSetup& s = run.setup;
+  const std::string key = cache ? specimen_key(s) : std::string();
+  std::optional<SpecimenCheckpoint> cached;
+  if (cache) {
+    cached = cache->load(key);
+    if (cached && cached->key != key) cached.reset();  // a store must not hand out another's
+  }
+  if (cached) {
+    // The specimen as it was at the end of its consolidation: the run goes on from there.
+    run.report(Stage::generating, 0.0);
+    run.world->restore_state(cached->world);
+    run.servo.restore(cached->servo_v_integral, cached->servo_w_integral);
+    r.specimen = cached->specimen;
+    r.specimen_from_cache = true;
+    run.report(Stage::consolidating, 1.0);
+    return true;
+  }
+  const auto t_specimen = std::chrono::steady_clock::now();
+  if (s.target_void_ratio > 0.0) {
+    if (!prepare_to_void_ratio(run, r.specimen)) return false;
+  } else if (!make_specimen(run, s, r.specimen)) {
+    return false;
+  }
+  if (cache) {
+    SpecimenCheckpoint c;
+    c.key = key;
+    c.world = run.world->save_state();
+    c.servo_v_integral = run.servo.v_integral();
+    c.servo_w_integral = run.servo.w_integral();
+    c.specimen = r.specimen;
+    c.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_specimen).count();
+    cache->store(c);
+  }
+  return true;
+}
+
+// The reference configuration of the shearing stage and the marked columns (MODEL.md §5.4).
+void mark_reference(const World& w, const DirectShearSetup& s, DirectShearResult& r) {
+  const Particles& p = w.particles();
+  r.x0 = p.x;
+  r.y0 = p.y;
+  r.theta0 = p.theta;
+  r.radius = p.radius;
+  r.column.assign(p.size(), -1);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double k = p.x[i] / s.box_length * 16.0 - 0.5;  // columns at (k + 0.5) L / 16
+    const double c = std::round(k);
+    if (c >= 0.0 && c < 16.0 && std::abs(k - c) * s.box_length / 16.0 < 0.5 * s.d50)
+      r.column[i] = static_cast<std::int8_t>(c);
+  }
+}
+
+// Stage 3, shearing (MODEL.md §5.4, §5.5): friction switch, reference configuration, marked
+// columns; the lower box moves at the shear speed under the servo, with records of the boundary
+// forces and the energy accounts. Returns false when cancelled.
+bool shear(Run& run, ShearObserver* observer, DirectShearResult& r) {
+  const DirectShearSetup& s = run.setup;
+  World& w = *run.world;
+  w.set_local_damping(0.0);
+  w.set_material(s.material);
+  if (s.shear_time_step_safety > 0.0) w.set_time_step_safety(s.shear_time_step_safety);
+  mark_reference(w, s, r);
+  auto& bodies = w.walls().bodies();
+  const double platen_y0 = bodies[kPlaten].position.y, platen_a0 = bodies[kPlaten].angle;
+  const double lower_x0 = bodies[kLower].position.x;
+  bodies[kLower].velocity = {s.shear_velocity, 0.0};
+  auto displacement = [&](const World& world) {
+    return world.walls().bodies()[kLower].position.x - lower_x0;
+  };
+  // Forces are averaged over each record interval, as a logger sampling a load cell would, so a
+  // record does not depend on which step it falls on; positions are taken at the record.
+  struct Sums {
+    double fx_upper = 0.0, fx_lower = 0.0, fy = 0.0, z = 0.0;
+    std::int64_t n = 0;
+  } sums;
+  auto accumulate = [&](const World& world) {
+    const auto& b = world.walls().bodies();
+    sums.fx_upper += b[kUpper].force.x + b[kPlaten].force.x;
+    sums.fx_lower -= b[kLower].force.x;
+    sums.fy += b[kPlaten].force.y;
+    sums.z += coordination(world);
+    ++sums.n;
+  };
+  auto record = [&](const World& world) {
+    const auto& b = world.walls().bodies();
+    const double n = static_cast<double>(std::max<std::int64_t>(1, sums.n));
+    const EnergyTally& e = world.energy();
+    r.records.push_back({displacement(world), sums.fx_upper / n, sums.fx_lower / n, sums.fy / n,
+                         b[kPlaten].position.y - platen_y0, b[kPlaten].angle - platen_a0,
+                         sums.z / n, e.boundary_work, world.kinetic_energy(),
+                         world.elastic_energy(), e.normal_dissipation, e.tangential_dissipation,
+                         e.rolling_dissipation});
+    sums = {};
+    const ShearRecord& first = r.records.front();
+    const ShearRecord& last = r.records.back();
+    const double scale = std::max(std::abs(last.boundary_work - first.boundary_work),
+                                  first.elastic_energy + first.kinetic_energy);
+    const double residual = std::abs(energy_residual(first, last));
+    if (residual > s.max_energy_residual * scale)
+      throw NumericalInstability("energy_balance_error", residual / scale, s.max_energy_residual,
+                                 world.step_count(),
+                                 "energy residual over the work done since shearing began");
+    if (observer) observer->on_record(world, r.records.size() - 1, last.displacement);
+  };
+  if (observer) observer->on_shear_start(w);
+  w.set_energy_tracking(true);
+  std::vector<double> snaps = s.snapshots;
+  std::sort(snaps.begin(), snaps.end());
+  std::size_t next_snap = 0;
+  double next_record = 0.0;
+  const std::int64_t before_shear = w.step_count();
+  const auto t_shear = std::chrono::steady_clock::now();
+  StagePlan shearing;
+  shearing.stage = Stage::shearing;
+  shearing.before_step = [&](World& world) { run.servo(world); };
+  shearing.done = [&](const World& world) { return displacement(world) >= s.max_displacement; };
+  shearing.fraction = [&](const World& world) { return displacement(world) / s.max_displacement; };
+  shearing.record_due = [&](const World& world) {
+    const double u = displacement(world);
+    accumulate(world);
+    r.max_overlap_ratio = std::max(r.max_overlap_ratio, world.last_step().max_overlap_ratio);
+    while (next_snap < snaps.size() && u >= snaps[next_snap]) {
+      r.snapshots.push_back({u, world.particles().x, world.particles().y, world.particles().theta});
+      ++next_snap;
+    }
+    if (u + 1e-12 < next_record) return false;
+    record(world);
+    next_record += s.record_interval;
+    return true;
+  };
+  // Shearing at a given speed takes a known number of steps; the step may shrink as contacts
+  // stiffen, so allow three times that.
+  shearing.max_steps =
+      static_cast<std::int64_t>(3.0 * s.max_displacement / (s.shear_velocity * w.dt())) + 100000;
+  run.cap(shearing.max_steps, shearing.limit_reason, w.particles().size());
+  if (run_stage(w, shearing, run.control) == RunOutcome::cancelled) return false;
+  if (r.records.empty() || r.records.back().displacement < displacement(w) - 1e-12) record(w);
+  r.shear_steps = w.step_count() - before_shear;
+  const double shear_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_shear).count();
+  r.particle_steps_per_s =
+      static_cast<double>(w.particles().size()) * static_cast<double>(r.shear_steps) / shear_s;
+  return true;
+}
+
+// Stage 4, evaluation of the run (MODEL.md §8): the energy balance over the shearing stage from
+// the first record (after the first shear step: the friction switch may rebuild the contact
+// lists, so the state energies are taken once they exist), the largest residual of any record
+// against the work the walls did in the stage; the step counts.
+void evaluate(const Run& run, DirectShearResult& r) {
+  const ShearRecord& r0 = r.records.front();
+  auto dissipated = [](const ShearRecord& q) {
+    return q.normal_dissipation + q.tangential_dissipation + q.rolling_dissipation;
+  };
+  r.initial_energy = r0.kinetic_energy + r0.elastic_energy;
+  // The scale is the largest energy in play, the same one the stop rule at every record uses
+  // (there: the work so far or the stored energy at the start): in a normal test the work grows
+  // and the scale is the stage's work; in one that does almost no work (a frictionless specimen
+  // that slides) the stored energy keeps the ratio meaningful instead of dividing by ~0.
+  double scale = r.initial_energy;
+  for (const ShearRecord& q : r.records)
+    scale = std::max(scale, std::abs(q.boundary_work - r0.boundary_work));
+  for (const ShearRecord& q : r.records) {
+    const double residual =
+        (q.boundary_work - r0.boundary_work) -
+        (q.kinetic_energy + q.elastic_energy - r.initial_energy + dissipated(q) - dissipated(r0));
+    r.energy_balance_error = std::max(r.energy_balance_error, std::abs(residual) / scale);
+  }
+  r.steps = run.steps();
+  r.time_step = run.world->dt();
 }
 
 }  // namespace
@@ -411,176 +571,10 @@ std::optional<DirectShearResult> run_direct_shear(const DirectShearSetup& s,
                                                   ShearObserver* observer, SpecimenCache* cache) {
   if (!(s.shear_velocity > 0.0)) throw InvalidSetup("shear_velocity must be > 0");
   const auto t_start = std::chrono::steady_clock::now();
-  PlatenServo servo(s);
-  // A world per preparation (a target density may take several); the steps of earlier ones
-  // count in the progress and the work budget.
-  std::unique_ptr<World> current = new_world(s);
-  std::int64_t earlier_steps = 0;
-  auto report = [&](std::string_view stage, double fraction) {
-    if (control.on_progress)
-      control.on_progress(
-          {stage, fraction, earlier_steps + current->step_count(), current->time()});
-  };
+  Run run(s, control);
   DirectShearResult r;
-  const std::string key = cache ? specimen_key(s) : std::string();
-  std::optional<SpecimenCheckpoint> cached;
-  if (cache) {
-    cached = cache->load(key);
-    if (cached && cached->key != key) cached.reset();  // a store must not hand out another's
-  }
-  if (cached) {
-    // The specimen as it was at the end of its consolidation: the run goes on from there.
-    report("generating", 0.0);
-    current->restore_state(cached->world);
-    servo.restore(cached->servo_v_integral, cached->servo_w_integral);
-    r.specimen = cached->specimen;
-    r.specimen_from_cache = true;
-    report("consolidating", 1.0);
-  } else {
-    const auto t_specimen = std::chrono::steady_clock::now();
-    if (s.target_void_ratio > 0.0) {
-      if (!prepare_to_void_ratio(s, servo, control, report, r.specimen, current, earlier_steps))
-        return std::nullopt;
-    } else if (!make_specimen(*current, s, servo, control, 0, report, r.specimen)) {
-      return std::nullopt;
-    }
-    if (cache) {
-      SpecimenCheckpoint c;
-      c.key = key;
-      c.world = current->save_state();
-      c.servo_v_integral = servo.v_integral();
-      c.servo_w_integral = servo.w_integral();
-      c.specimen = r.specimen;
-      c.seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_specimen).count();
-      cache->store(c);
-    }
-  }
-  World& w = *current;
-  w.set_local_damping(0.0);
-
-  // 3. Shearing: friction switch, reference configuration, marked columns, lower box moves.
-  w.set_material(s.material);
-  if (s.shear_time_step_safety > 0.0) w.set_time_step_safety(s.shear_time_step_safety);
-  const Particles& p = w.particles();
-  r.x0 = p.x;
-  r.y0 = p.y;
-  r.theta0 = p.theta;
-  r.radius = p.radius;
-  r.column.assign(p.size(), -1);
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double k = p.x[i] / s.box_length * 16.0 - 0.5;  // columns at (k + 0.5) L / 16
-    const double c = std::round(k);
-    if (c >= 0.0 && c < 16.0 && std::abs(k - c) * s.box_length / 16.0 < 0.5 * s.d50)
-      r.column[i] = static_cast<std::int8_t>(c);
-  }
-  auto& bodies = w.walls().bodies();
-  const double platen_y0 = bodies[kPlaten].position.y, platen_a0 = bodies[kPlaten].angle;
-  const double lower_x0 = bodies[kLower].position.x;
-  bodies[kLower].velocity = {s.shear_velocity, 0.0};
-  auto displacement = [&](const World& world) {
-    return world.walls().bodies()[kLower].position.x - lower_x0;
-  };
-  // Forces are averaged over each record interval, as a logger sampling a load cell would, so a
-  // record does not depend on which step it falls on; positions are taken at the record.
-  struct Sums {
-    double fx_upper = 0.0, fx_lower = 0.0, fy = 0.0, z = 0.0;
-    std::int64_t n = 0;
-  } sums;
-  auto accumulate = [&](const World& world) {
-    const auto& b = world.walls().bodies();
-    sums.fx_upper += b[kUpper].force.x + b[kPlaten].force.x;
-    sums.fx_lower -= b[kLower].force.x;
-    sums.fy += b[kPlaten].force.y;
-    sums.z += coordination(world);
-    ++sums.n;
-  };
-  auto record = [&](const World& world) {
-    const auto& b = world.walls().bodies();
-    const double n = static_cast<double>(std::max<std::int64_t>(1, sums.n));
-    const EnergyTally& e = world.energy();
-    r.records.push_back({displacement(world), sums.fx_upper / n, sums.fx_lower / n, sums.fy / n,
-                         b[kPlaten].position.y - platen_y0, b[kPlaten].angle - platen_a0,
-                         sums.z / n, e.boundary_work, world.kinetic_energy(),
-                         world.elastic_energy(), e.normal_dissipation, e.tangential_dissipation,
-                         e.rolling_dissipation});
-    sums = {};
-    const ShearRecord& first = r.records.front();
-    const ShearRecord& last = r.records.back();
-    const double scale = std::max(std::abs(last.boundary_work - first.boundary_work),
-                                  first.elastic_energy + first.kinetic_energy);
-    const double residual = std::abs(energy_residual(first, last));
-    if (residual > s.max_energy_residual * scale)
-      throw NumericalInstability("energy_balance_error", residual / scale, s.max_energy_residual,
-                                 world.step_count(),
-                                 "energy residual over the work done since shearing began");
-    if (observer) observer->on_record(world, r.records.size() - 1, last.displacement);
-  };
-  if (observer) observer->on_shear_start(w);
-  w.set_energy_tracking(true);
-  std::vector<double> snaps = s.snapshots;
-  std::sort(snaps.begin(), snaps.end());
-  std::size_t next_snap = 0;
-  double next_record = 0.0;
-  const std::int64_t before_shear = w.step_count();
-  const auto t_shear = std::chrono::steady_clock::now();
-  Stage shear;
-  shear.name = "shearing";
-  shear.before_step = [&](World& world) { servo(world); };
-  shear.done = [&](const World& world) { return displacement(world) >= s.max_displacement; };
-  shear.fraction = [&](const World& world) { return displacement(world) / s.max_displacement; };
-  shear.record_due = [&](const World& world) {
-    const double u = displacement(world);
-    accumulate(world);
-    r.max_overlap_ratio = std::max(r.max_overlap_ratio, world.last_step().max_overlap_ratio);
-    while (next_snap < snaps.size() && u >= snaps[next_snap]) {
-      r.snapshots.push_back({u, world.particles().x, world.particles().y, world.particles().theta});
-      ++next_snap;
-    }
-    if (u + 1e-12 < next_record) return false;
-    record(world);
-    next_record += s.record_interval;
-    return true;
-  };
-  // Shearing at a given speed takes a known number of steps; the step may shrink as contacts
-  // stiffen, so allow three times that.
-  shear.max_steps =
-      static_cast<std::int64_t>(3.0 * s.max_displacement / (s.shear_velocity * w.dt())) + 100000;
-  const std::string budget = budget_note(control);
-  capped_by_budget(shear.max_steps, shear.limit_reason,
-                   budget_steps_left(control, w.particles().size(), earlier_steps + w.step_count()),
-                   budget);
-  if (run_stage(w, shear, control) == RunOutcome::cancelled) return std::nullopt;
-  if (r.records.empty() || r.records.back().displacement < displacement(w) - 1e-12) record(w);
-
-  // Energy balance over the shearing stage, from the first record (after the first shear step:
-  // the friction switch may rebuild the contact lists, so the state energies are taken once they
-  // exist): the largest residual of any record against the work the walls did in the stage.
-  const ShearRecord& r0 = r.records.front();
-  auto dissipated = [](const ShearRecord& q) {
-    return q.normal_dissipation + q.tangential_dissipation + q.rolling_dissipation;
-  };
-  r.initial_energy = r0.kinetic_energy + r0.elastic_energy;
-  // The scale is the largest energy in play, the same one the stop rule at every record uses
-  // (there: the work so far or the stored energy at the start): in a normal test the work grows
-  // and the scale is the stage's work; in one that does almost no work (a frictionless specimen
-  // that slides) the stored energy keeps the ratio meaningful instead of dividing by ~0.
-  double scale = r.initial_energy;
-  for (const ShearRecord& q : r.records)
-    scale = std::max(scale, std::abs(q.boundary_work - r0.boundary_work));
-  for (const ShearRecord& q : r.records) {
-    const double residual =
-        (q.boundary_work - r0.boundary_work) -
-        (q.kinetic_energy + q.elastic_energy - r.initial_energy + dissipated(q) - dissipated(r0));
-    r.energy_balance_error = std::max(r.energy_balance_error, std::abs(residual) / scale);
-  }
-  r.steps = earlier_steps + w.step_count();
-  r.shear_steps = w.step_count() - before_shear;
-  r.time_step = w.dt();
-  const double shear_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_shear).count();
-  r.particle_steps_per_s =
-      static_cast<double>(p.size()) * static_cast<double>(r.shear_steps) / shear_s;
+  if (!obtain_specimen(run, cache, r) || !shear(run, observer, r)) return std::nullopt;
+  evaluate(run, r);
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return r;
 }

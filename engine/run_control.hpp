@@ -13,9 +13,18 @@ namespace shearbox {
 
 class World;
 
+// The stages of a run, in their order (MODEL.md §5): the engine's three, then the analyses its
+// caller runs after the last step (api/job_runner). The order is the enum's: a later stage
+// compares greater.
+enum class Stage { generating, consolidating, shearing, analysing };
+
+// The stage's name wherever it is shown or stored (progress.stage in JSON, the jobs table, the
+// pages, the command line): "generating", "consolidating", "shearing", "analysing".
+std::string_view stage_name(Stage stage);
+
 struct Progress {
-  std::string_view stage;  // e.g. "generating", "consolidating", "shearing"
-  double fraction = 0.0;   // of the stage, 0..1
+  Stage stage = Stage::generating;
+  double fraction = 0.0;  // of the stage, 0..1
   std::int64_t step = 0;
   double time_s = 0.0;  // simulated time
 };
@@ -36,14 +45,14 @@ struct RunControl {
 
 enum class RunOutcome { completed, cancelled };
 
-// One stage of a run: steps `world` until `done(world)` is true, calling `before_step(world)`
-// first on every step (servo control, prescribed motions), `fraction(world)` for progress, and
-// `record_due(world)` after each step (the stage may record there itself); when it returns true
-// the caller's on_record is called too. Any of the three
+// How one stage of a run goes: steps `world` until `done(world)` is true, calling
+// `before_step(world)` first on every step (servo control, prescribed motions),
+// `fraction(world)` for progress, and `record_due(world)` after each step (the stage may record
+// there itself); when it returns true the caller's on_record is called too. Any of the three
 // callables but `done` may be empty. Returns `cancelled` as soon as the flag is seen (within
 // cancel_check_every steps); a numerical instability propagates as NumericalInstability.
-struct Stage {
-  std::string_view name;
+struct StagePlan {
+  Stage stage = Stage::generating;
   std::function<bool(const World&)> done;
   std::function<void(World&)> before_step;
   std::function<double(const World&)> fraction;
@@ -52,7 +61,7 @@ struct Stage {
   std::string_view limit_reason;       // why max_steps is what it is, for the error message
 };
 
-RunOutcome run_stage(World& world, const Stage& stage, const RunControl& control);
+RunOutcome run_stage(World& world, const StagePlan& plan, const RunControl& control);
 
 // The steps left in `control`'s work budget for a world of `particles` that has taken
 // `steps_taken` steps in all (INT64_MAX when there is no budget, 0 when it is spent).

@@ -324,11 +324,11 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
   }
 
   Clock::time_point last_write = t0 - std::chrono::hours(1);
-  int last_written_stage = -2;
+  std::optional<Stage> last_written_stage;
   RunControl control;
   control.cancel = cancel.get();
   control.max_particle_steps = config_.limits.run_budget();
-  int shown_stage = -1;
+  std::optional<Stage> shown_stage;
   double shown_fraction = 0.0;
   RunEta eta_model(estimated_shear_steps(spec), expected_preparations(spec) * kPrepStepsTypical);
   control.on_progress = [&](const Progress& reported) {
@@ -338,23 +338,22 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
     // the API promises 0..1.
     Progress p = reported;
     p.fraction = std::clamp(p.fraction, 0.0, 1.0);
-    const int index = stage_index(p.stage);
-    if (index == shown_stage) p.fraction = std::max(p.fraction, shown_fraction);
-    shown_stage = index;
+    const std::string_view stage = stage_name(p.stage);
+    if (p.stage == shown_stage) p.fraction = std::max(p.fraction, shown_fraction);
+    shown_stage = p.stage;
     shown_fraction = p.fraction;
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
-    const std::optional<double> eta = eta_model.update(index, p.fraction, p.step, elapsed);
+    const std::optional<double> eta = eta_model.update(p.stage, p.fraction, p.step, elapsed);
     const double overall = eta_model.overall_fraction();
     double disp = 0.0;
-    if (index == 2) disp = p.fraction * spec.test.max_displacement_mm;
-    if (index > 2) disp = spec.test.max_displacement_mm;
+    if (p.stage == Stage::shearing) disp = p.fraction * spec.test.max_displacement_mm;
+    if (p.stage > Stage::shearing) disp = spec.test.max_displacement_mm;
     bool stage_changed = false;
     {
       std::lock_guard lock(mutex_);
       LiveJob& live = live_[id];
-      stage_changed = live.stage != p.stage;
-      live.stage = std::string(p.stage);
-      live.stage_index = index;
+      stage_changed = live.stage != stage;
+      live.stage = std::string(stage);
       live.fraction = p.fraction;
       live.displacement_mm = disp;
       live.overall_fraction = overall;
@@ -362,16 +361,16 @@ void JobManager::run_one(const std::string& id, const std::shared_ptr<std::atomi
     }
     if (stage_changed) changed_cv_.notify_all();
     const Clock::time_point now = Clock::now();
-    if (index != last_written_stage ||
+    if (p.stage != last_written_stage ||
         now - last_write >= std::chrono::duration<double>(config_.progress_interval_s)) {
       try {
-        store_.update_progress(id, std::string(p.stage), p.fraction, disp, eta, now_rfc3339());
+        store_.update_progress(id, p.stage, p.fraction, disp, eta, now_rfc3339());
       } catch (const std::exception& e) {
         // Progress rows are a convenience; a busy or full disk must not stop the run.
         spdlog::warn("job job_id={} progress_write_failed=\"{}\"", id, e.what());
       }
       last_write = now;
-      last_written_stage = index;
+      last_written_stage = p.stage;
     }
   };
 

@@ -54,7 +54,6 @@ struct ManagerConfig {
 struct LiveJob {
   std::string status;  // "queued" or "running"
   std::string stage;   // empty until the engine reports
-  int stage_index = -1;
   double fraction = 0.0;
   double displacement_mm = 0.0;
   double overall_fraction = 0.0;

@@ -4,17 +4,8 @@
 
 namespace shearbox::server {
 
-int stage_index(std::string_view stage) {
-  constexpr std::string_view kStages[] = {"generating", "consolidating", "shearing", "analysing"};
-  for (int k = 0; k < 4; ++k)
-    if (stage == kStages[k]) return k;
-  return -1;
-}
-
 namespace {
 
-constexpr int kShearing = 2;
-constexpr int kAnalysing = 3;
 // [choice] A step rate is measured over at least this much of the run: progress comes every
 // 2 000 steps, and a stage's first report comes before its first step.
 constexpr std::int64_t kMinRateSteps = 1000;
@@ -38,10 +29,10 @@ std::optional<double> rate(std::int64_t steps, double seconds) {
 RunEta::RunEta(double shear_steps, double prep_steps)
     : shear_steps_(std::max(0.0, shear_steps)), prep_steps_(std::max(0.0, prep_steps)) {}
 
-std::optional<double> RunEta::stepping_left(int stage, double fraction, std::int64_t step,
+std::optional<double> RunEta::stepping_left(Stage stage, double fraction, std::int64_t step,
                                             double elapsed_s) const {
   const std::optional<double> run_rate = rate(steps_run_, time_run_);
-  if (stage == kShearing) {
+  if (stage == Stage::shearing) {
     const double moved = fraction - shear_->fraction;
     const double spent = elapsed_s - shear_->time_s;
     if (moved >= kMinShearFraction && spent > 0.0) return spent * (1.0 - fraction) / moved;
@@ -60,20 +51,20 @@ std::optional<double> RunEta::stepping_left(int stage, double fraction, std::int
   return (prep_left + shear_steps_) / *run_rate;
 }
 
-std::optional<double> RunEta::update(int stage, double fraction, std::int64_t step,
+std::optional<double> RunEta::update(Stage stage, double fraction, std::int64_t step,
                                      double elapsed_s) {
   fraction = std::clamp(fraction, 0.0, 1.0);
   const Mark now{stage, step, elapsed_s, fraction};
   if (last_ && last_->stage == stage && step >= last_->step) {
     steps_run_ += step - last_->step;
     time_run_ += elapsed_s - last_->time_s;
-    if (stage < kShearing) prep_steps_run_ += step - last_->step;
+    if (stage < Stage::shearing) prep_steps_run_ += step - last_->step;
   }
   last_ = now;
-  if (stage >= kShearing && !shear_) shear_ = now;
+  if (stage >= Stage::shearing && !shear_) shear_ = now;
 
   std::optional<double> eta;  // seconds left
-  if (stage >= kAnalysing) {
+  if (stage >= Stage::analysing) {
     eta = kAnalysisShare * elapsed_s * (1.0 - fraction);
   } else if (const std::optional<double> stepping =
                  stepping_left(stage, fraction, step, elapsed_s)) {

@@ -5,15 +5,11 @@
 
 #include <cstdint>
 #include <optional>
-#include <string_view>
+
+#include "engine/run_control.hpp"
 
 namespace shearbox::server {
 
-// The stages in run order (generating, consolidating, shearing, analysing) as indices 0-3;
-// -1 for any other name.
-int stage_index(std::string_view stage);
-
-// Stage indices as the job manager numbers them: generating, consolidating, shearing, analysing.
 class RunEta {
  public:
   // shear_steps: the shearing stage's steps estimated from the spec (max displacement over the
@@ -21,10 +17,10 @@ class RunEta {
   // on a criterion and can only be guessed.
   RunEta(double shear_steps, double prep_steps);
 
-  // One progress report: stage index, the stage's fraction (0..1), the engine's step counter,
+  // One progress report: the stage, the stage's fraction (0..1), the engine's step counter,
   // and wall seconds since the run started. Returns the seconds left, or nothing while no
   // step rate has been measured yet.
-  std::optional<double> update(int stage, double fraction, std::int64_t step, double elapsed_s);
+  std::optional<double> update(Stage stage, double fraction, std::int64_t step, double elapsed_s);
 
   // elapsed / (elapsed + eta) of the last update, never smaller than an earlier one: the
   // fraction of the run's wall time done.
@@ -32,13 +28,13 @@ class RunEta {
 
  private:
   struct Mark {
-    int stage = -1;
+    Stage stage = Stage::generating;
     std::int64_t step = 0;
     double time_s = 0.0;
     double fraction = 0.0;
   };
   // Seconds until the last step, from the report just recorded.
-  std::optional<double> stepping_left(int stage, double fraction, std::int64_t step,
+  std::optional<double> stepping_left(Stage stage, double fraction, std::int64_t step,
                                       double elapsed_s) const;
 
   double shear_steps_;

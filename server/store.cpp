@@ -139,7 +139,7 @@ bool Store::mark_running(const std::string& id, const std::string& now) {
   return changed;
 }
 
-void Store::update_progress(const std::string& id, const std::string& stage, double fraction,
+void Store::update_progress(const std::string& id, Stage stage, double fraction,
                             double displacement_mm, std::optional<double> eta_s,
                             const std::string& now) {
   std::lock_guard lock(write_mutex_);
@@ -149,7 +149,7 @@ void Store::update_progress(const std::string& id, const std::string& stage, dou
           "UPDATE jobs SET stage = ?2, fraction = ?3, displacement_mm = ?4, eta_s = ?5, "
           "updated = ?6 WHERE id = ?1 AND status = 'running'")
       .bind(1, id)
-      .bind(2, stage)
+      .bind(2, stage_name(stage))
       .bind(3, fraction)
       .bind(4, displacement_mm)
       .bind(5, eta_s)
@@ -173,10 +173,11 @@ void Store::finish_succeeded(const std::string& id, const std::string& summary_j
   writer_
       ->prepare(
           "UPDATE jobs SET status = 'succeeded', finished = ?2, updated = ?2, summary_json = ?3, "
-          "stage = 'analysing', fraction = 1.0, eta_s = 0.0, error_json = NULL WHERE id = ?1")
+          "stage = ?4, fraction = 1.0, eta_s = 0.0, error_json = NULL WHERE id = ?1")
       .bind(1, id)
       .bind(2, now)
       .bind(3, summary_json)
+      .bind(4, stage_name(Stage::analysing))
       .run();
   store_envelope_if_complete(id);
   tx.commit();

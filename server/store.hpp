@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/run_control.hpp"
 #include "server/sqlite.hpp"
 
 namespace shearbox::server {
@@ -73,8 +74,8 @@ class Store {
   void insert(const JobRow& row);
   // queued -> running; sets started on the first attempt. False if the job is not queued.
   bool mark_running(const std::string& id, const std::string& now);
-  void update_progress(const std::string& id, const std::string& stage, double fraction,
-                       double displacement_mm, std::optional<double> eta_s, const std::string& now);
+  void update_progress(const std::string& id, Stage stage, double fraction, double displacement_mm,
+                       std::optional<double> eta_s, const std::string& now);
   // running -> succeeded together with every result section, in one transaction; when the job
   // is the last of its series to succeed, the series' envelope is written in it too.
   void finish_succeeded(const std::string& id, const std::string& summary_json,

@@ -31,17 +31,17 @@ TEST_CASE("a stage runs to its end condition, reporting progress and records") {
   int records = 0;
   RunControl control;
   control.on_progress = [&](const Progress& p) {
-    CHECK(p.stage == "settling");
+    CHECK(p.stage == Stage::consolidating);
     fractions.push_back(p.fraction);
   };
   control.on_record = [&](const World&) { ++records; };
   control.progress_every = 100;
-  Stage stage;
-  stage.name = "settling";
-  stage.done = [](const World& world) { return world.step_count() >= 1000; };
-  stage.fraction = [](const World& world) { return world.step_count() / 1000.0; };
-  stage.record_due = [](const World& world) { return world.step_count() % 250 == 0; };
-  CHECK(run_stage(*w, stage, control) == RunOutcome::completed);
+  StagePlan plan;
+  plan.stage = Stage::consolidating;
+  plan.done = [](const World& world) { return world.step_count() >= 1000; };
+  plan.fraction = [](const World& world) { return world.step_count() / 1000.0; };
+  plan.record_due = [](const World& world) { return world.step_count() % 250 == 0; };
+  CHECK(run_stage(*w, plan, control) == RunOutcome::completed);
   CHECK(w->step_count() == 1000);
   CHECK(records == 4);
   REQUIRE(fractions.size() >= 10);
@@ -56,25 +56,36 @@ TEST_CASE("a cancel flag set by another thread stops the run within the polling 
   RunControl control;
   control.cancel = &cancel;
   control.cancel_check_every = 16;
-  Stage stage;
-  stage.name = "forever";
-  stage.done = [](const World&) { return false; };
-  stage.before_step = [&](World& world) {
+  StagePlan plan;
+  plan.stage = Stage::shearing;
+  plan.done = [](const World&) { return false; };
+  plan.before_step = [&](World& world) {
     if (world.step_count() == 5000) {
       std::thread([&] { cancel.store(true); }).join();
       steps_at_cancel = world.step_count();
     }
   };
-  CHECK(run_stage(*w, stage, control) == RunOutcome::cancelled);
+  CHECK(run_stage(*w, plan, control) == RunOutcome::cancelled);
   CHECK(w->step_count() - steps_at_cancel.load() <= 16);
 }
 
 TEST_CASE("a stage that never finishes stops at its step budget") {
   auto w = two_disks();
-  Stage stage;
-  stage.name = "consolidating";
-  stage.done = [](const World&) { return false; };
-  stage.max_steps = 500;
-  CHECK_THROWS_AS(run_stage(*w, stage, RunControl{}), StageLimitExceeded);
+  StagePlan plan;
+  plan.stage = Stage::consolidating;
+  plan.done = [](const World&) { return false; };
+  plan.max_steps = 500;
+  CHECK_THROWS_WITH_AS(run_stage(*w, plan, RunControl{}),
+                       "stage 'consolidating' did not finish within 500 steps", StageLimitExceeded);
   CHECK(w->step_count() == 500);
+}
+
+TEST_CASE("the stages carry their names on the wire, in run order") {
+  CHECK(stage_name(Stage::generating) == "generating");
+  CHECK(stage_name(Stage::consolidating) == "consolidating");
+  CHECK(stage_name(Stage::shearing) == "shearing");
+  CHECK(stage_name(Stage::analysing) == "analysing");
+  CHECK(Stage::generating < Stage::consolidating);
+  CHECK(Stage::consolidating < Stage::shearing);
+  CHECK(Stage::shearing < Stage::analysing);
 }

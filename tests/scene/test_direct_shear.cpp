@@ -151,7 +151,7 @@ TEST_CASE("a cancelled run stops and returns nothing") {
   RunControl control;
   control.cancel = &cancel;
   control.on_progress = [&](const Progress& p) {
-    if (p.stage == "consolidating") cancel = true;
+    if (p.stage == Stage::consolidating) cancel = true;
   };
   CHECK_FALSE(run_direct_shear(to_setup(small_spec(0.5)), control).has_value());
 }

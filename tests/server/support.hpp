@@ -57,10 +57,10 @@ class ScriptedEngine {
   server::JobRunner runner() {
     return [this](const JobSpec& spec, const RunControl& control, int) -> std::optional<JobOutput> {
       ++started;
-      control.on_progress({"generating", 0.0, 0, 0.0});
-      control.on_progress({"generating", 1.0, 10, 0.0});
-      control.on_progress({"consolidating", 0.5, 20, 0.0});
-      control.on_progress({"shearing", 0.25, 30, 0.0});
+      control.on_progress({Stage::generating, 0.0, 0, 0.0});
+      control.on_progress({Stage::generating, 1.0, 10, 0.0});
+      control.on_progress({Stage::consolidating, 0.5, 20, 0.0});
+      control.on_progress({Stage::shearing, 0.25, 30, 0.0});
       while (!release.load()) {
         if (control.cancelled()) {
           ++cancelled;
@@ -68,9 +68,9 @@ class ScriptedEngine {
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
-      control.on_progress({"shearing", 1.0, 40, 0.0});
-      control.on_progress({"analysing", 0.0, 40, 0.0});
-      control.on_progress({"analysing", 1.0, 40, 0.0});
+      control.on_progress({Stage::shearing, 1.0, 40, 0.0});
+      control.on_progress({Stage::analysing, 0.0, 40, 0.0});
+      control.on_progress({Stage::analysing, 1.0, 40, 0.0});
       return output(spec);
     };
   }

@@ -8,12 +8,13 @@
 
 #include "server/run_eta.hpp"
 
+using shearbox::Stage;
 using shearbox::server::RunEta;
 
 namespace {
 
 struct Report {
-  int stage;
+  Stage stage;
   double fraction;
   std::int64_t step;
   double time_s;
@@ -32,26 +33,26 @@ std::vector<Report> run_reports(std::int64_t growth, std::int64_t consolidation,
   std::int64_t step = 0;
   double t = 0.05;  // the run's set-up before the first report
   if (!cached) {
-    out.push_back({0, 0.0, step, t});
+    out.push_back({Stage::generating, 0.0, step, t});
     step += growth;
     t += static_cast<double>(growth) / prep_rate;
-    out.push_back({0, 1.0, step, t});
+    out.push_back({Stage::generating, 1.0, step, t});
     for (std::int64_t k = 0; k <= consolidation; k += 2000)
-      out.push_back({1, 0.5, step + k, t + static_cast<double>(k) / prep_rate});
+      out.push_back({Stage::consolidating, 0.5, step + k, t + static_cast<double>(k) / prep_rate});
     step += consolidation;
     t += static_cast<double>(consolidation) / prep_rate;
   } else {
-    out.push_back({0, 0.0, step, t});
+    out.push_back({Stage::generating, 0.0, step, t});
     step = 60000;
     t += 0.3;  // reading the stored specimen
-    out.push_back({1, 1.0, step, t});
+    out.push_back({Stage::consolidating, 1.0, step, t});
   }
   for (std::int64_t k = 0; k <= shear; k += 2000)
-    out.push_back({2, static_cast<double>(k) / static_cast<double>(shear), step + k,
+    out.push_back({Stage::shearing, static_cast<double>(k) / static_cast<double>(shear), step + k,
                    t + static_cast<double>(k) / shear_rate});
   t += static_cast<double>(shear) / shear_rate;
-  out.push_back({3, 0.0, step + shear, t});
-  out.push_back({3, 1.0, step + shear, t + kAnalysis * t});
+  out.push_back({Stage::analysing, 0.0, step + shear, t});
+  out.push_back({Stage::analysing, 1.0, step + shear, t + kAnalysis * t});
   return out;
 }
 
@@ -84,7 +85,7 @@ TEST_CASE("eta: while shearing, the stage's own pace gives the time left") {
     const std::optional<double> left = feed(eta, r[k]);
     CHECK(eta.overall_fraction() >= last_overall);  // never goes back
     last_overall = eta.overall_fraction();
-    if (r[k].stage != 2 || r[k].fraction >= 1.0) continue;
+    if (r[k].stage != Stage::shearing || r[k].fraction >= 1.0) continue;
     REQUIRE(left);
     CAPTURE(r[k].fraction);
     if (r[k].fraction == 0.0) {
@@ -115,11 +116,11 @@ TEST_CASE("eta: a specimen from the cache is timed by its shearing alone") {
   int early = 0;
   for (std::size_t k = 0; k < r.size(); ++k) {
     const std::optional<double> left = feed(eta, r[k]);
-    if (r[k].stage < 2 || r[k].step - r[2].step < 4000) {
+    if (r[k].stage < Stage::shearing || r[k].step - r[2].step < 4000) {
       CHECK_FALSE(left);  // nothing to measure a rate on yet
       continue;
     }
-    if (r[k].stage != 2 || r[k].fraction >= 1.0) continue;
+    if (r[k].stage != Stage::shearing || r[k].fraction >= 1.0) continue;
     REQUIRE(left);
     CAPTURE(r[k].fraction);
     CHECK(*left == doctest::Approx(true_left(r, k)).epsilon(1e-9).scale(0.0));
@@ -136,7 +137,7 @@ TEST_CASE("eta: before shearing, the typical preparation steps and the spec's sh
   RunEta eta(static_cast<double>(shear), static_cast<double>(growth + consolidation));
   CHECK_FALSE(feed(eta, r[0]));
   int checked = 0;
-  for (std::size_t k = 1; k < r.size() && r[k].stage < 2; ++k) {
+  for (std::size_t k = 1; k < r.size() && r[k].stage < Stage::shearing; ++k) {
     const std::optional<double> left = feed(eta, r[k]);
     REQUIRE(left);
     CHECK(*left == doctest::Approx(true_left(r, k)).epsilon(1e-9).scale(0.0));
@@ -147,7 +148,7 @@ TEST_CASE("eta: before shearing, the typical preparation steps and the spec's sh
   RunEta short_guess(static_cast<double>(shear), 20000.0);
   std::optional<double> left;
   std::size_t k = 0;
-  for (; r[k].stage < 2; ++k) left = feed(short_guess, r[k]);
+  for (; r[k].stage < Stage::shearing; ++k) left = feed(short_guess, r[k]);
   REQUIRE(left);
   CHECK(*left ==
         doctest::Approx(with_analysis(static_cast<double>(shear) / 5000.0, r[k - 1].time_s))
@@ -158,17 +159,18 @@ TEST_CASE("eta: the analyses, and fractions past 0..1") {
   const auto r = run_reports(10000, 20000, 10000.0, 100000, 10000.0, false);
   RunEta eta(1e5, 3e4);
   std::size_t k = 0;
-  for (; r[k].stage < 3; ++k) (void)feed(eta, r[k]);
+  for (; r[k].stage < Stage::analysing; ++k) (void)feed(eta, r[k]);
   // The analysis is allowed 1 % of the time so far, and it is done at its fraction 1.
   const std::optional<double> start = feed(eta, r[k]);
   REQUIRE(start);
   CHECK(*start == doctest::Approx(kAnalysis * r[k].time_s).epsilon(1e-12));
-  CHECK(eta.update(3, 1.0, r[k].step, r[k].time_s + 0.5) == 0.0);
+  CHECK(eta.update(Stage::analysing, 1.0, r[k].step, r[k].time_s + 0.5) == 0.0);
   CHECK(eta.overall_fraction() == 1.0);
   // The engine's shearing fraction can pass 1 by the last step's advance: no negative eta.
   RunEta past(1e5, 3e4);
-  for (k = 0; r[k].stage < 3; ++k) (void)feed(past, r[k]);
-  const std::optional<double> over = past.update(2, 1.02, r[k - 1].step + 10, r[k - 1].time_s);
+  for (k = 0; r[k].stage < Stage::analysing; ++k) (void)feed(past, r[k]);
+  const std::optional<double> over =
+      past.update(Stage::shearing, 1.02, r[k - 1].step + 10, r[k - 1].time_s);
   REQUIRE(over);
   CHECK(*over == doctest::Approx(kAnalysis * r[k - 1].time_s).epsilon(1e-12));
 }
