@@ -11,7 +11,11 @@ set(SHEARBOX_ENGINE_SOURCES
   thread_team.cpp
   simd_level.cpp
   walls.cpp
-  world.cpp)
+  world.cpp
+  world_contacts.cpp
+  world_energy.cpp
+  world_integrate.cpp
+  world_lists.cpp)
 file(GLOB SHEARBOX_ENGINE_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
 list(TRANSFORM SHEARBOX_ENGINE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE fingerprint_inputs)
 list(APPEND fingerprint_inputs ${SHEARBOX_ENGINE_HEADERS})

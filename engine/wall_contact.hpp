@@ -1,6 +1,6 @@
 // A disk against a wall feature: the contact frame, the contact point and the kinematics the
-// contact law needs, shared by the force pass and the measurements (world.cpp,
-// contact_samples.cpp).
+// contact law needs, shared by the force pass and the measurements (world_contacts.cpp,
+// world_energy.cpp, contact_samples.cpp).
 #pragma once
 
 #include <cmath>

@@ -1,15 +1,31 @@
 // The DEM world: disks, rigid wall bodies, their contacts, and the time step.
 //
-// A step is a few plain passes over contiguous arrays (after Box2D v3 and LAMMPS):
-//   1. broad phase  - rebuild the Verlet lists if anything moved more than the skin allows;
-//   2. contacts     - particle pairs, then particle–wall features, each a Hertz–Mindlin pipeline
-//                     (contact_law.hpp) that accumulates forces, torques and wall-body loads;
-//   3. checks       - time step against the stable bound, overlaps (MODEL.md §4.4);
-//   4. integrate    - semi-implicit Euler for translation and rotation (MODEL.md §4.1), wall poses;
-//   5. time step    - the next dt from the current largest stiffness (MODEL.md §4.2).
-// With threads > 1 each thread owns a block of particle rows in pass 2 and adds into their force
-// arrays; shares for partners in later threads' rows go to a spill buffer that pass 4 adds in
-// thread order (docs/NUMERICS.md §6), so results do not depend on timing.
+// World::step is a sequence of stages, each a named function making plain passes over contiguous
+// arrays (after Box2D v3's solver stages and LAMMPS):
+//   1. broad_phase          - rebuild the Verlet lists if anything moved more than the skin
+//                             allows (world_lists.cpp);
+//   2. contact_forces       - per thread: particle pairs (pair_forces), then particle–wall
+//                             features (wall_forces), each a Hertz–Mindlin pipeline
+//                             (contact_law.hpp) that accumulates forces, torques and wall-body
+//                             loads (world_contacts.cpp);
+//   3. forces_within_limits - every thread, before anything moves: the stiffness against the
+//                             stable bound, the overlaps (MODEL.md §4.4); past them no thread
+//                             integrates;
+//   4. integrate            - per thread: semi-implicit Euler for translation and rotation
+//                             (MODEL.md §4.1) (world_integrate.cpp);
+//   5. reduce_step          - the threads' sums into last_step(), in thread order;
+//   6. check_step           - stops the run on a limit of stage 3, a kinetic energy that is not
+//                             finite, or a step that moves a disk too far (MODEL.md §4.4);
+//   7. reduce_wall_loads    - the wall bodies' loads, in thread order;
+//   8. account_energy       - while tracking: the walls' work and the dissipation of the step
+//                             (world_energy.cpp);
+//   9. integrate_walls      - the wall bodies' poses;
+//  10. next_time_step       - the time, and the next dt from the step's largest stiffness
+//                             (MODEL.md §4.2).
+// With threads > 1 each thread owns a block of particle rows in stage 2 and adds into their force
+// arrays; shares for partners in later threads' rows go to a spill buffer that stage 4 adds in
+// thread order (gather_spills, docs/NUMERICS.md §6), so results do not depend on timing. The
+// stages after 4 are serial.
 #pragma once
 
 #include <cstdint>
@@ -191,10 +207,22 @@ class World {
   double elastic_energy() const;
 
  private:
-  struct ThreadScratch;
+  struct ThreadScratch;  // world_scratch.hpp
+  // The stages of step(), in their order (the list at the top of this file); those taking t run
+  // on every thread t of the team.
+  void broad_phase();
+  void contact_forces(int t);
+  bool forces_within_limits() const;
+  void integrate(int t);
+  void reduce_step();
+  void check_step(bool within_limits) const;
+  void reduce_wall_loads();
+  void account_energy();
+  void integrate_walls();
+  void next_time_step();
+  // Their parts.
   void prepare();  // (re)build the lists, then derive()
   void derive();   // constants derived from particles and lists, thread partition, scratch
-  void forces(int t);
   template <bool Rolling, bool Energy>
   void contact_passes(int t);
   template <bool Rolling, bool Energy, bool Frictional>
@@ -202,7 +230,6 @@ class World {
   template <bool Rolling, bool Energy, bool Frictional>
   void wall_forces(int t);
   void gather_spills(int t);
-  void integrate(int t);
   template <bool Applied, bool Damped>
   void integrate_rows(int t);
   double stiffness_floor() const;

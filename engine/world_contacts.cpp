@@ -1,0 +1,394 @@
+// Stage 2 of the step (engine/world.hpp): the contact forces, per thread over its block of
+// particle rows: particle pairs, then particle-wall features, each a Hertz-Mindlin pipeline
+// (contact_law.hpp) of plain passes over contiguous arrays.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "contact_law.hpp"
+#include "pair_block.hpp"
+#include "simd_dispatch.hpp"
+#include "wall_block.hpp"
+#include "wall_contact.hpp"
+#include "world.hpp"
+#include "world_scratch.hpp"
+
+namespace shearbox {
+
+namespace {
+
+// Pass 2 of the pair pass over the touching entries of a block. In: inv_d the squared
+// distance, a the radius sum, damp m*, r_star R*. Out: inv_d becomes 1 / distance, delta the
+// overlap, a the contact half-width sqrt(R* delta), damp the damping scale sqrt(m* a). Three
+// dependent roots and a division per contact; over contiguous arrays with independent iterations
+// the loop is vectorised, so their latencies overlap. Roots and quotients are correctly rounded in
+// every lane width, so results do not depend on the SIMD level it runs at.
+[[gnu::always_inline]] inline void contact_roots(std::uint32_t n, pair_block::Buffer& o) {
+  for (std::uint32_t q = 0; q < n; ++q) {
+    const double dist = std::sqrt(o.inv_d[q]);
+    const double overlap = o.a[q] - dist;
+    const double half_width = std::sqrt(o.r_star[q] * overlap);
+    o.inv_d[q] = 1.0 / dist;
+    o.delta[q] = overlap;
+    o.a[q] = half_width;
+    o.damp[q] = std::sqrt(o.damp[q] * half_width);
+  }
+}
+
+// Pass 1 of the pair pass (World::pair_forces): which entries of a block touch.
+namespace pair_touch {
+// What pass 1 reads, and the springs it resets: positions and radii, the list, the per-entry
+// constants (World::derive).
+struct Arrays {
+  const double *x, *y, *r;
+  const std::uint32_t *start, *other;
+  const double *r_star, *m_star, *roll_damp, *inv_r_star2;
+  double *ft, *mr;
+};
+// The row pass 1 is in: the entries [start[row], next) are its, x, y, r its centre and radius.
+struct Row {
+  std::uint32_t row, next;
+  double x, y, r;
+};
+
+// The touching entries of [e0, e1) to the block buffer in entry order, with their constants and
+// springs; the springs of the entries apart are reset. Returns how many touch.
+template <bool Rolling, bool Energy>
+[[gnu::always_inline]] inline std::uint32_t select(const Arrays& a, Row& cursor, std::uint32_t e0,
+                                                   std::uint32_t e1,
+                                                   pair_block::Buffer& __restrict o) {
+  // The pointers and the row as locals, so that they stay in registers across the stores.
+  const double* const x = a.x;
+  const double* const y = a.y;
+  const double* const r = a.r;
+  const std::uint32_t* const start = a.start;
+  const std::uint32_t* const other = a.other;
+  double* const ft = a.ft;
+  double* const mr = a.mr;
+  std::uint32_t row = cursor.row, row_next = cursor.next;
+  double xi = cursor.x, yi = cursor.y, ri = cursor.r;
+  std::uint32_t n = 0;
+  for (std::uint32_t k = e0; k < e1; ++k) {
+    while (k == row_next) {  // on to the next row with entries
+      ++row;
+      row_next = start[row + 1];
+      xi = x[row];
+      yi = y[row];
+      ri = r[row];
+    }
+    const std::uint32_t j = other[k];
+    const double dx = x[j] - xi, dy = y[j] - yi, rs = ri + r[j];
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= rs * rs) {  // apart: the history ends with the contact (MODEL.md §3.6)
+      ft[k] = 0.0;
+      if constexpr (Rolling) mr[k] = 0.0;
+      continue;
+    }
+    o.entry[n] = k;
+    o.row[n] = row;
+    o.other[n] = j;
+    o.inv_d[n] = d2;
+    o.a[n] = rs;
+    ++n;
+  }
+  cursor = {row, row_next, xi, yi, ri};
+  // The touching entries' constants and springs, in a loop of their own: inside the loop above
+  // the extra arrays would not fit in the registers.
+  const double* const r_star = a.r_star;
+  const double* const m_star = a.m_star;
+  const double* const roll_damp = a.roll_damp;
+  const double* const inv_r_star2 = a.inv_r_star2;
+  for (std::uint32_t q = 0; q < n; ++q) {
+    const std::uint32_t k = o.entry[q];
+    o.r_star[q] = r_star[k];
+    o.damp[q] = m_star[k];
+    o.ft_spring[q] = ft[k];
+    if constexpr (Rolling) {
+      o.roll_damp[q] = roll_damp[k];
+      o.mr_spring[q] = mr[k];
+      if constexpr (Energy) o.inv_r_star2[q] = inv_r_star2[k];
+    }
+  }
+  return n;
+}
+}  // namespace pair_touch
+}  // namespace
+
+void World::contact_forces(int t) {
+  ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
+  s.k_max = s.overlap_max = s.fn_sum = 0.0;
+  s.pair_contacts = s.wall_contacts = 0;
+  for (auto& b : s.body) b = {};
+  // Each thread adds the forces of its rows' contacts into the particles' arrays: all of its
+  // own rows' shares, and the partners' shares where the partner is one of its rows too. A
+  // partner beyond its rows (an entry's partner has the higher index, so only rows of later
+  // threads, near the split) gets its share in the thread's spill buffer instead, which
+  // gather_spills adds after the force passes. So each row of the particles' arrays is written
+  // by its own thread only, and it clears them here without waiting for the others; no cache
+  // line of them moves between cores in a step but those of the few spilled rows.
+  Particles& p = particles_;
+  const std::uint32_t begin = row_begin_[static_cast<std::size_t>(t)],
+                      end = row_begin_[static_cast<std::size_t>(t) + 1];
+  std::fill(p.fx.begin() + begin, p.fx.begin() + end, 0.0);
+  std::fill(p.fy.begin() + begin, p.fy.begin() + end, 0.0);
+  std::fill(p.torque.begin() + begin, p.torque.begin() + end, 0.0);
+  s.d_normal = s.d_tangential = s.d_rolling = 0.0;
+  // Rolling, energy tracking and friction are compile-time switches of the contact loops: off
+  // means the code is not there (MODEL.md §3.4: no cost when rolling is off; no tangential
+  // history without friction).
+  if (rolling_) {
+    if (energy_on_)
+      contact_passes<true, true>(t);
+    else
+      contact_passes<true, false>(t);
+  } else if (energy_on_) {
+    contact_passes<false, true>(t);
+  } else {
+    contact_passes<false, false>(t);
+  }
+}
+
+template <bool Rolling, bool Energy>
+void World::contact_passes(int t) {
+  if (pair_coef_.friction > 0.0)
+    pair_forces<Rolling, Energy, true>(t);
+  else
+    pair_forces<Rolling, Energy, false>(t);
+  if (wall_coef_.friction > 0.0)
+    wall_forces<Rolling, Energy, true>(t);
+  else
+    wall_forces<Rolling, Energy, false>(t);
+}
+
+template <bool Rolling, bool Energy, bool Frictional>
+void World::pair_forces(int t) {
+  // The entries go in blocks of passes over the block buffer. The law needs three dependent
+  // square roots and a division per contact, and in one long scalar loop their latencies
+  // serialise the contacts; split into passes whose iterations are independent, the roots
+  // (pass 2) and the law (pass 3a) are vectorised, and only the sums stay scalar (3b). A block
+  // is kBlock entries whatever rows they belong to: a row may continue in the next block, and
+  // the sums' running row (i, fxi, fyi, tqi) carries over, so the results do not depend on it.
+  const std::uint32_t row_begin = row_begin_[static_cast<std::size_t>(t)];
+  // Partners at or beyond own_end belong to later threads: their shares go to the spill buffer
+  // (World::contact_forces).
+  const std::uint32_t own_end = row_begin_[static_cast<std::size_t>(t) + 1];
+  if (row_begin == own_end) return;  // a thread may have no rows
+  ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
+  Particles& p = particles_;
+  double* const fx = p.fx.data();
+  double* const fy = p.fy.data();
+  double* const tq = p.torque.data();
+  double* const spill_fx = s.fx.data();
+  double* const spill_fy = s.fy.data();
+  double* const spill_tq = s.torque.data();
+  const pair_touch::Arrays touching{p.x.data(),
+                                    p.y.data(),
+                                    p.radius.data(),
+                                    pairs_.start.data(),
+                                    pairs_.other.data(),
+                                    pair_r_star_.data(),
+                                    pair_m_star_.data(),
+                                    pair_roll_damp_.data(),
+                                    pair_inv_r_star2_.data(),
+                                    pairs_.ft.data(),
+                                    pairs_.mr.data()};
+  const DiskArrays bodies = p.arrays();
+  const std::uint32_t* const start = pairs_.start.data();
+  const double* const inv_r_min = pair_inv_r_min_.data();
+  double* const ft = pairs_.ft.data();
+  double* const mr = pairs_.mr.data();
+  // Restrict: the buffer never overlaps the particles' or the list's arrays.
+  pair_block::Buffer& __restrict o = *s.touch;
+  const ContactCoefficients c = pair_coef_;
+  const double dt = dt_;
+  double k_max = 0.0, overlap_max = 0.0, fn_sum = 0.0;
+  double d_normal = 0.0, d_tangential = 0.0, d_rolling = 0.0;
+  std::int64_t contacts = 0;
+
+  pair_touch::Row row{row_begin, start[row_begin + 1], p.x[row_begin], p.y[row_begin],
+                      p.radius[row_begin]};
+  std::uint32_t i = row_begin;  // the sums' running row
+  double fxi = 0.0, fyi = 0.0, tqi = 0.0;
+  const std::uint32_t e_end = start[own_end];
+  for (std::uint32_t e0 = start[row_begin]; e0 < e_end;) {
+    const std::uint32_t e1 = std::min(e_end, e0 + pair_block::kBlock);
+    // Pass 1: which entries of [e0, e1) touch, with their constants and springs.
+    const std::uint32_t n = pair_touch::select<Rolling, Energy>(touching, row, e0, e1, o);
+    // Pass 2: 1 / distance, overlap, contact half-width a, damping scale. Pass 3a: the law,
+    // contact by contact (engine/pair_block.hpp). Both vectorised, at the world's SIMD level.
+    simd::at_simd_level(simd_, [&] {
+      contact_roots(n, o);
+      pair_block::contact_law<Rolling, Energy, Frictional>(c, dt, n, bodies, o);
+    });
+    // Pass 3b: the sums, in row order as one loop would give them, and the springs back to
+    // the list.
+    for (std::uint32_t q = 0; q < n; ++q) {
+      if (o.row[q] != i) {
+        fx[i] += fxi;
+        fy[i] += fyi;
+        tq[i] += tqi;
+        fxi = fyi = tqi = 0.0;
+        i = o.row[q];
+      }
+      const std::uint32_t j = o.other[q], k = o.entry[q];
+      const double fxk = o.fx[q], fyk = o.fy[q];
+      const bool own = j < own_end;  // always with one thread
+      fxi += fxk;
+      fyi += fyk;
+      (own ? fx : spill_fx)[j] -= fxk;
+      (own ? fy : spill_fy)[j] -= fyk;
+      tqi += o.torque_i[q];
+      (own ? tq : spill_tq)[j] += o.torque_j[q];
+      ft[k] = o.ft_spring[q];
+      if constexpr (Energy) {
+        d_normal += o.d_normal[q];
+        d_tangential += o.d_tangential[q];
+      }
+      if constexpr (Rolling) {
+        mr[k] = o.mr_spring[q];
+        if constexpr (Energy) d_rolling += o.d_rolling[q];
+      }
+      k_max = std::max(k_max, o.k_max[q]);
+      overlap_max = std::max(overlap_max, o.delta[q] * inv_r_min[k]);
+      fn_sum += o.fn[q];
+    }
+    contacts += n;
+    e0 = e1;
+  }
+  fx[i] += fxi;
+  fy[i] += fyi;
+  tq[i] += tqi;
+  s.k_max = std::max(s.k_max, k_max);
+  s.overlap_max = std::max(s.overlap_max, overlap_max);
+  s.pair_contacts += contacts;
+  s.fn_sum += fn_sum;
+  if constexpr (Energy) {
+    s.d_normal += d_normal;
+    s.d_tangential += d_tangential;
+    s.d_rolling += d_rolling;
+  }
+}
+template <bool Rolling, bool Energy, bool Frictional>
+void World::wall_forces(int t) {
+  ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
+  Particles& p = particles_;
+  double* const fx = p.fx.data();  // wall contacts load the thread's own rows only
+  double* const fy = p.fy.data();
+  double* const tq = p.torque.data();
+  const std::vector<WallFeature>& features = walls_.features();
+  const std::vector<WallBody>& bodies = walls_.bodies();
+  ContactList& list = wall_pairs_;
+  const ContactCoefficients c = wall_coef_;
+  const double dt = dt_;
+  wall_block::Buffer& o = s.wall_touch;
+  o.px.resize(bodies.size());
+  o.py.resize(bodies.size());
+  o.vx.resize(bodies.size());
+  o.vy.resize(bodies.size());
+  o.omega.resize(bodies.size());
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    o.px[b] = bodies[b].position.x;
+    o.py[b] = bodies[b].position.y;
+    o.vx[b] = bodies[b].velocity.x;
+    o.vy[b] = bodies[b].velocity.y;
+    o.omega[b] = bodies[b].omega;
+  }
+  std::uint32_t n = 0;  // owned contacts so far
+
+  const std::uint32_t w_end = wall_row_begin_[static_cast<std::size_t>(t) + 1];
+  for (std::uint32_t w = wall_row_begin_[static_cast<std::size_t>(t)]; w < w_end; ++w) {
+    const std::uint32_t i = wall_rows_[w];
+    const std::uint32_t k0 = list.start[i], k1 = list.start[i + 1];
+    const double xi = p.x[i], yi = p.y[i], ri = p.radius[i];
+    // Pass 1: which features own a contact with this disk now.
+    s.geometry.resize(k1 - k0);
+    for (std::uint32_t k = k0; k < k1; ++k) {
+      const FeatureContact g =
+          closest_on_feature(features, static_cast<std::int32_t>(list.other[k]), xi, yi);
+      s.geometry[k - k0] = {g.owns && g.dx * g.dx + g.dy * g.dy < ri * ri, g.dx, g.dy};
+    }
+    // Pass 2: a disk rolling over a tooth tip passes its contact from a face to the vertex and on
+    // to the next face within one step: carry the spring over instead of starting from zero.
+    for (std::uint32_t k = k0; k < k1; ++k) {
+      if (!s.geometry[k - k0].owns || list.touching[k]) continue;
+      const WallFeature& f = features[list.other[k]];
+      for (std::uint32_t q = k0; q < k1; ++q) {
+        if (q == k || s.geometry[q - k0].owns || !list.touching[q]) continue;
+        const auto fq = static_cast<std::int32_t>(list.other[q]);
+        if (f.adj[0] != fq && f.adj[1] != fq) continue;
+        list.ft[k] = list.ft[q];
+        if constexpr (Rolling) list.mr[k] = list.mr[q];
+        list.touching[q] = 0;
+        list.ft[q] = 0.0;
+        break;
+      }
+    }
+    // Pass 3a: the owned entries to the contact buffer, in row order.
+    for (std::uint32_t k = k0; k < k1; ++k) {
+      const FeatureContact& g = s.geometry[k - k0];
+      if (!g.owns) {
+        list.touching[k] = 0;
+        list.ft[k] = 0.0;
+        if constexpr (Rolling) list.mr[k] = 0.0;
+        continue;
+      }
+      list.touching[k] = 1;
+      o.entry[n] = k;
+      o.row[n] = i;
+      o.body[n] = static_cast<std::uint32_t>(features[list.other[k]].body);
+      o.dx[n] = g.dx;
+      o.dy[n] = g.dy;
+      ++n;
+    }
+  }
+  // Pass 3b: frame and law per contact, independent iterations, vectorised like the pair law;
+  // pass 3c: the sums into the disks and the bodies in row order, as one loop would take them.
+  const DiskArrays disks = p.arrays();
+  simd::at_simd_level(simd_, [&] {
+    wall_block::wall_law<Rolling, Energy, Frictional>(c, dt, n, disks, list.ft.data(),
+                                                      list.mr.data(), o);
+  });
+  for (std::uint32_t q = 0; q < n; ++q) {
+    const std::uint32_t i = o.row[q], k = o.entry[q];
+    fx[i] += o.fx[q];
+    fy[i] += o.fy[q];
+    tq[i] += o.torque[q];
+    ThreadScratch::BodyLoad& load = s.body[o.body[q]];
+    load.fx -= o.fx[q];
+    load.fy -= o.fy[q];
+    load.moment += o.moment[q];
+    load.stiffness += o.kn[q];
+    load.damping += o.cn[q];
+    ++load.contacts;
+    s.k_max = std::max(s.k_max, o.k_max[q]);
+    s.overlap_max = std::max(s.overlap_max, o.overlap[q]);
+    s.fn_sum += o.fn[q];
+    list.ft[k] = o.ft[q];
+    if constexpr (Rolling) list.mr[k] = o.mr[q];
+    if constexpr (Energy) {
+      s.d_normal += o.d_normal[q];
+      s.d_tangential += o.d_tangential[q];
+      if constexpr (Rolling) s.d_rolling += o.d_rolling[q];
+    }
+  }
+  s.wall_contacts += n;
+}
+
+void World::gather_spills(int t) {
+  // The earlier threads' spilled shares for this thread's rows, in thread order (deterministic),
+  // cleared for the next step; p.fx then holds the whole contact force of the step.
+  Particles& p = particles_;
+  const std::uint32_t begin = row_begin_[static_cast<std::size_t>(t)],
+                      end = row_begin_[static_cast<std::size_t>(t) + 1];
+  for (std::size_t u = 0; u < static_cast<std::size_t>(t); ++u) {
+    ThreadScratch& o = scratch_[u];
+    for (std::uint32_t i = begin; i < std::min(end, o.spill_end); ++i) {
+      p.fx[i] += o.fx[i];
+      p.fy[i] += o.fy[i];
+      p.torque[i] += o.torque[i];
+      o.fx[i] = o.fy[i] = o.torque[i] = 0.0;
+    }
+  }
+}
+
+}  // namespace shearbox
