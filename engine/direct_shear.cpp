@@ -264,7 +264,7 @@ bool make_specimen(Run& run, const DirectShearSetup& s, SpecimenState& specimen)
 // e(p) rises with p, so each try narrows a bracket [lo, hi] around the target. While an end of
 // the bracket is not measured, the next try is that end (which also shows a target out of
 // reach); then the next p interpolates linearly between the ends (bisecting where the
-// interpolation would hug an end). Each try runs in a new world, left in `world`: the one that
+// interpolation would hug an end). Each try runs in a new world, left in run.world: the one that
 // landed is the specimen. Returns false when cancelled; run.earlier_steps counts the work of the
 // tries before it.
 bool prepare_to_void_ratio(Run& run, SpecimenState& specimen) {

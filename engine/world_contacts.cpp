@@ -35,69 +35,15 @@ namespace {
   }
 }
 
-// Pass 1 of the pair pass (World::pair_forces): which entries of a block touch.
-namespace pair_touch {
-// What pass 1 reads, and the springs it resets: positions and radii, the list, the per-entry
-// constants (World::derive).
-struct Arrays {
-  const double *x, *y, *r;
-  const std::uint32_t *start, *other;
-  const double *r_star, *m_star, *roll_damp, *inv_r_star2;
-  double *ft, *mr;
-};
-// The row pass 1 is in: the entries [start[row], next) are its, x, y, r its centre and radius.
-struct Row {
-  std::uint32_t row, next;
-  double x, y, r;
-};
-
-// The touching entries of [e0, e1) to the block buffer in entry order, with their constants and
-// springs; the springs of the entries apart are reset. Returns how many touch.
+// The constants and springs of the n touching entries of a block to the block buffer (pass 1 of
+// World::pair_forces), in a loop of their own: inside the loop that finds them the extra arrays
+// would not fit in the registers. `o` is the caller's restrict buffer; qualified restrict here as
+// well, GCC compiles the caller's pass 1 with other (and more) instructions than inline.
 template <bool Rolling, bool Energy>
-[[gnu::always_inline]] inline std::uint32_t select(const Arrays& a, Row& cursor, std::uint32_t e0,
-                                                   std::uint32_t e1,
-                                                   pair_block::Buffer& __restrict o) {
-  // The pointers and the row as locals, so that they stay in registers across the stores.
-  const double* const x = a.x;
-  const double* const y = a.y;
-  const double* const r = a.r;
-  const std::uint32_t* const start = a.start;
-  const std::uint32_t* const other = a.other;
-  double* const ft = a.ft;
-  double* const mr = a.mr;
-  std::uint32_t row = cursor.row, row_next = cursor.next;
-  double xi = cursor.x, yi = cursor.y, ri = cursor.r;
-  std::uint32_t n = 0;
-  for (std::uint32_t k = e0; k < e1; ++k) {
-    while (k == row_next) {  // on to the next row with entries
-      ++row;
-      row_next = start[row + 1];
-      xi = x[row];
-      yi = y[row];
-      ri = r[row];
-    }
-    const std::uint32_t j = other[k];
-    const double dx = x[j] - xi, dy = y[j] - yi, rs = ri + r[j];
-    const double d2 = dx * dx + dy * dy;
-    if (d2 >= rs * rs) {  // apart: the history ends with the contact (MODEL.md §3.6)
-      ft[k] = 0.0;
-      if constexpr (Rolling) mr[k] = 0.0;
-      continue;
-    }
-    o.entry[n] = k;
-    o.row[n] = row;
-    o.other[n] = j;
-    o.inv_d[n] = d2;
-    o.a[n] = rs;
-    ++n;
-  }
-  cursor = {row, row_next, xi, yi, ri};
-  // The touching entries' constants and springs, in a loop of their own: inside the loop above
-  // the extra arrays would not fit in the registers.
-  const double* const r_star = a.r_star;
-  const double* const m_star = a.m_star;
-  const double* const roll_damp = a.roll_damp;
-  const double* const inv_r_star2 = a.inv_r_star2;
+[[gnu::always_inline]] inline void gather_constants(
+    std::uint32_t n, const double* const r_star, const double* const m_star, const double* const ft,
+    const double* const roll_damp, const double* const mr, const double* const inv_r_star2,
+    pair_block::Buffer& o) {
   for (std::uint32_t q = 0; q < n; ++q) {
     const std::uint32_t k = o.entry[q];
     o.r_star[q] = r_star[k];
@@ -109,9 +55,8 @@ template <bool Rolling, bool Energy>
       if constexpr (Energy) o.inv_r_star2[q] = inv_r_star2[k];
     }
   }
-  return n;
 }
-}  // namespace pair_touch
+
 }  // namespace
 
 void World::contact_forces(int t) {
@@ -160,44 +105,40 @@ void World::contact_passes(int t) {
     wall_forces<Rolling, Energy, false>(t);
 }
 
+// The pair pass of thread t over its rows' entries. The entries go in blocks of passes over the
+// block buffer. The law needs three dependent square roots and a division per contact, and in one
+// long scalar loop their latencies serialise the contacts; split into passes whose iterations are
+// independent, the roots (pass 2) and the law (pass 3a) are vectorised, and only the sums stay
+// scalar (3b). A block is kBlock entries whatever rows they belong to: a row may continue in the
+// next block, and the sums' running row (i, fxi, fyi, tqi) carries over, so the results do not
+// depend on it. Pass 1's row: the entries [start[row], row_next) are its, xi, yi, ri its centre
+// and radius. Partners beyond the thread's rows get their shares in the spill buffer
+// (World::contact_forces). The block buffer is restrict: it never overlaps the particles' or the
+// list's arrays.
 template <bool Rolling, bool Energy, bool Frictional>
 void World::pair_forces(int t) {
-  // The entries go in blocks of passes over the block buffer. The law needs three dependent
-  // square roots and a division per contact, and in one long scalar loop their latencies
-  // serialise the contacts; split into passes whose iterations are independent, the roots
-  // (pass 2) and the law (pass 3a) are vectorised, and only the sums stay scalar (3b). A block
-  // is kBlock entries whatever rows they belong to: a row may continue in the next block, and
-  // the sums' running row (i, fxi, fyi, tqi) carries over, so the results do not depend on it.
-  const std::uint32_t row_begin = row_begin_[static_cast<std::size_t>(t)];
-  // Partners at or beyond own_end belong to later threads: their shares go to the spill buffer
-  // (World::contact_forces).
-  const std::uint32_t own_end = row_begin_[static_cast<std::size_t>(t) + 1];
-  if (row_begin == own_end) return;  // a thread may have no rows
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
   double* const fx = p.fx.data();
   double* const fy = p.fy.data();
   double* const tq = p.torque.data();
+  const std::uint32_t own_end = row_begin_[static_cast<std::size_t>(t) + 1];
   double* const spill_fx = s.fx.data();
   double* const spill_fy = s.fy.data();
   double* const spill_tq = s.torque.data();
-  const pair_touch::Arrays touching{p.x.data(),
-                                    p.y.data(),
-                                    p.radius.data(),
-                                    pairs_.start.data(),
-                                    pairs_.other.data(),
-                                    pair_r_star_.data(),
-                                    pair_m_star_.data(),
-                                    pair_roll_damp_.data(),
-                                    pair_inv_r_star2_.data(),
-                                    pairs_.ft.data(),
-                                    pairs_.mr.data()};
+  const double* const x = p.x.data();
+  const double* const y = p.y.data();
+  const double* const r = p.radius.data();
   const DiskArrays bodies = p.arrays();
   const std::uint32_t* const start = pairs_.start.data();
+  const std::uint32_t* const other = pairs_.other.data();
+  const double* const r_star = pair_r_star_.data();
+  const double* const m_star = pair_m_star_.data();
   const double* const inv_r_min = pair_inv_r_min_.data();
+  const double* const roll_damp = pair_roll_damp_.data();
+  const double* const inv_r_star2 = pair_inv_r_star2_.data();
   double* const ft = pairs_.ft.data();
   double* const mr = pairs_.mr.data();
-  // Restrict: the buffer never overlaps the particles' or the list's arrays.
   pair_block::Buffer& __restrict o = *s.touch;
   const ContactCoefficients c = pair_coef_;
   const double dt = dt_;
@@ -205,15 +146,43 @@ void World::pair_forces(int t) {
   double d_normal = 0.0, d_tangential = 0.0, d_rolling = 0.0;
   std::int64_t contacts = 0;
 
-  pair_touch::Row row{row_begin, start[row_begin + 1], p.x[row_begin], p.y[row_begin],
-                      p.radius[row_begin]};
-  std::uint32_t i = row_begin;  // the sums' running row
+  const std::uint32_t row_end = row_begin_[static_cast<std::size_t>(t) + 1];
+  if (row_begin_[static_cast<std::size_t>(t)] == row_end) return;  // a thread may have no rows
+  std::uint32_t row = row_begin_[static_cast<std::size_t>(t)];
+  std::uint32_t row_next = start[row + 1];
+  double xi = x[row], yi = y[row], ri = r[row];
+  std::uint32_t i = row;  // the sums' running row
   double fxi = 0.0, fyi = 0.0, tqi = 0.0;
-  const std::uint32_t e_end = start[own_end];
-  for (std::uint32_t e0 = start[row_begin]; e0 < e_end;) {
+  const std::uint32_t e_end = start[row_end];
+  for (std::uint32_t e0 = start[row]; e0 < e_end;) {
     const std::uint32_t e1 = std::min(e_end, e0 + pair_block::kBlock);
-    // Pass 1: which entries of [e0, e1) touch, with their constants and springs.
-    const std::uint32_t n = pair_touch::select<Rolling, Energy>(touching, row, e0, e1, o);
+    // Pass 1: which entries of [e0, e1) touch.
+    std::uint32_t n = 0;
+    for (std::uint32_t k = e0; k < e1; ++k) {
+      while (k == row_next) {  // on to the next row with entries
+        ++row;
+        row_next = start[row + 1];
+        xi = x[row];
+        yi = y[row];
+        ri = r[row];
+      }
+      const std::uint32_t j = other[k];
+      const double dx = x[j] - xi, dy = y[j] - yi, rs = ri + r[j];
+      const double d2 = dx * dx + dy * dy;
+      if (d2 >= rs * rs) {  // apart: the history ends with the contact (MODEL.md §3.6)
+        ft[k] = 0.0;
+        if constexpr (Rolling) mr[k] = 0.0;
+        continue;
+      }
+      o.entry[n] = k;
+      o.row[n] = row;
+      o.other[n] = j;
+      o.inv_d[n] = d2;
+      o.a[n] = rs;
+      ++n;
+    }
+    // The touching entries' constants and springs, in a loop of their own.
+    gather_constants<Rolling, Energy>(n, r_star, m_star, ft, roll_damp, mr, inv_r_star2, o);
     // Pass 2: 1 / distance, overlap, contact half-width a, damping scale. Pass 3a: the law,
     // contact by contact (engine/pair_block.hpp). Both vectorised, at the world's SIMD level.
     simd::at_simd_level(simd_, [&] {
@@ -258,16 +227,9 @@ void World::pair_forces(int t) {
   fx[i] += fxi;
   fy[i] += fyi;
   tq[i] += tqi;
-  s.k_max = std::max(s.k_max, k_max);
-  s.overlap_max = std::max(s.overlap_max, overlap_max);
-  s.pair_contacts += contacts;
-  s.fn_sum += fn_sum;
-  if constexpr (Energy) {
-    s.d_normal += d_normal;
-    s.d_tangential += d_tangential;
-    s.d_rolling += d_rolling;
-  }
+  s.add_pair_sums<Energy>(k_max, overlap_max, contacts, fn_sum, d_normal, d_tangential, d_rolling);
 }
+
 template <bool Rolling, bool Energy, bool Frictional>
 void World::wall_forces(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];

@@ -2,6 +2,7 @@
 // for the serial stages after it (engine/world.hpp).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -32,6 +33,21 @@ struct alignas(64) World::ThreadScratch {
   std::int64_t pair_contacts = 0, wall_contacts = 0;
   double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
   double d_normal = 0.0, d_tangential = 0.0, d_rolling = 0.0;  // this step, when tracking
+
+  // A pair pass's sums (World::pair_forces), the dissipation only when tracking energy.
+  template <bool Energy>
+  void add_pair_sums(double k, double overlap, std::int64_t contacts, double fn, double normal,
+                     double tangential, double rolling) {
+    k_max = std::max(k_max, k);
+    overlap_max = std::max(overlap_max, overlap);
+    pair_contacts += contacts;
+    fn_sum += fn;
+    if constexpr (Energy) {
+      d_normal += normal;
+      d_tangential += tangential;
+      d_rolling += rolling;
+    }
+  }
 };
 
 }  // namespace shearbox
