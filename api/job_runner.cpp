@@ -91,7 +91,7 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
         problem(500, "/problems/invalid-setup", "The engine rejected the setup", e.what()));
   }
   if (!run) return std::nullopt;
-  if (control.on_progress) control.on_progress({"analysing", 0.0, run->steps, 0.0});
+  if (control.on_progress) control.on_progress({Stage::analysing, 0.0, run->steps, 0.0});
   if (window) window->finish();
   const JobResult result = analyse(spec, *run, window.get(), setup.threads);
   JobOutput out;
@@ -105,7 +105,7 @@ std::optional<JobOutput> run_job(const JobSpec& spec, const RunControl& control,
   out.fields = result.fields;
   out.columns = result.columns;
   out.fabric = result.fabric;
-  if (control.on_progress) control.on_progress({"analysing", 1.0, run->steps, 0.0});
+  if (control.on_progress) control.on_progress({Stage::analysing, 1.0, run->steps, 0.0});
   return out;
 }
 
