@@ -72,9 +72,9 @@ endif()
 
 # Unity builds for the targets whose compile time is the headers' (cpp-httplib, nlohmann-json,
 # spdlog, doctest), not their own code: each source re-parsed them and re-instantiated the same
-# json templates. Batches of 6, so the service's 12 sources still make two jobs for the two cores.
-# Measured on the Xeon Skylake-SP, Release: the service's sources took 79 CPU-s as two unity files against
-# ~140 CPU-s one by one. Not for the engine or the analyses: their files are few and their own
+# json templates. Batches of 6, so the service's sources make several jobs for the two cores.
+# Measured on the Xeon Skylake-SP, Release, when the service had 12 sources: 79 CPU-s as two unity
+# files against ~140 CPU-s one by one. Not for the engine or the analyses: their files are few and their own
 # code is the compile time, and the engine's object code stays as it was measured. Off with
 # -DSHEARBOX_UNITY=OFF (for editing one service file and rebuilding only it).
 function(shearbox_unity target)
