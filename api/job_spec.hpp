@@ -16,40 +16,42 @@
 
 namespace shearbox {
 
+// The groups' members start unset (kUnset, as the engine's inputs do): a JobSpec's constructor
+// sets every one from the field table, and a group made on its own holds no plausible value.
 struct SpecimenSpec {
-  double box_length_mm;
-  double box_height_mm;
-  double d50_mm;
-  double dmax_over_dmin;
-  double consolidation_friction;
-  double growth_friction;
+  double box_length_mm = kUnset;
+  double box_height_mm = kUnset;
+  double d50_mm = kUnset;
+  double dmax_over_dmin = kUnset;
+  double consolidation_friction = kUnset;
+  double growth_friction = kUnset;
   // Percent; when given the preparation reaches it (docs/SCENE.md "Preparation to a density")
   // and the two frictions above are not used (a request may not give them with it; the result
   // reports the ones the search chose).
   std::optional<double> relative_density;
-  double thickness_mm;
-  double tooth_height_mm;
-  double tooth_pitch_mm;
+  double thickness_mm = kUnset;
+  double tooth_height_mm = kUnset;
+  double tooth_pitch_mm = kUnset;
 };
 
 struct MaterialSpec {
-  double density_kg_m3;
-  double shear_modulus_GPa;
-  double poisson;
-  double friction;
-  double wall_friction;
-  double rolling_friction;
-  double damping_ratio_normal;
-  double damping_ratio_shear;
+  double density_kg_m3 = kUnset;
+  double shear_modulus_GPa = kUnset;
+  double poisson = kUnset;
+  double friction = kUnset;
+  double wall_friction = kUnset;
+  double rolling_friction = kUnset;
+  double damping_ratio_normal = kUnset;
+  double damping_ratio_shear = kUnset;
 };
 
 struct TestSpec {
-  double normal_stress_kPa;
-  double max_displacement_mm;
-  double inertial_number;
+  double normal_stress_kPa = kUnset;
+  double max_displacement_mm = kUnset;
+  double inertial_number = kUnset;
   // When given, the lower box moves at this speed and inertial_number is what it implies.
   std::optional<double> shear_velocity_mm_per_min;
-  double record_interval_mm;
+  double record_interval_mm = kUnset;
 };
 
 // The shipped time-step safety of generation and consolidation (MODEL.md §4.3).
@@ -65,7 +67,7 @@ inline constexpr double kShearSafetyMinSizeRatio = 2.0;
 std::optional<double> shipped_shear_time_step_safety(double dmax_over_dmin);
 
 struct NumericsSpec {
-  double time_step_safety;
+  double time_step_safety = kUnset;
   // The shearing stage's safety; time_step_safety then applies to generation and consolidation
   // only (a cached specimen is reused across it). null: the same as time_step_safety.
   // parse_job_spec and preset_spec resolve it when a request does not give it (to
@@ -73,15 +75,15 @@ struct NumericsSpec {
   // any other), so a normalised spec carries the value that runs; a spec built in code without
   // them shears at time_step_safety.
   std::optional<double> shear_time_step_safety;
-  double threads;  // integer-valued; 0 = automatic_threads()
+  double threads = 0;  // integer-valued; 0 = automatic_threads()
 };
 
 struct AnalysisSpec {
-  double window_height_mm;
-  double grid_dx_mm;
-  double grid_dy_mm;
+  double window_height_mm = kUnset;
+  double grid_dx_mm = kUnset;
+  double grid_dy_mm = kUnset;
   std::vector<double> snapshots_mm;
-  bool window, anisotropy, strain_field, bands;
+  bool window = false, anisotropy = false, strain_field = false, bands = false;
 };
 
 struct JobSpec {
@@ -90,7 +92,7 @@ struct JobSpec {
   JobSpec();
   std::optional<std::string> preset;
   std::string label;
-  double seed;  // integer-valued
+  double seed = 0;  // integer-valued
   SpecimenSpec specimen;
   MaterialSpec material;
   TestSpec test;
