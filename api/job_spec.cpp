@@ -490,7 +490,7 @@ double estimated_shear_steps(const JobSpec& s) {
   // The shearing stage's step: its own safety when given.
   const double safety =
       d.shear_time_step_safety > 0.0 ? d.shear_time_step_safety : d.time_step_safety;
-  const double dt = safety * damped_critical_step(d.material, c.mass, c.stiffness);
+  const double dt = safety * critical_step(c.mass, c.stiffness);
   return d.max_displacement / (d.shear_velocity * dt);
 }
 

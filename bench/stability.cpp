@@ -1,8 +1,9 @@
 // The numerical stability suite's long runs (docs/STABILITY.md):
 //   stability safety   - time-step safety swept past the stable bound on a small preset-D box
 //   stability extreme  - extreme but valid specs: each finishes or fails with a typed error
-//   stability ratio [S] - the shearing stage at safety 0.8 and 0.5 by size ratio (the rule of
-//                        docs/NUMERICS.md §1), seeds 1..S (3), on a small preset-D box
+//   stability ratio [S [SAFETY...]] - the shearing stage at safety 0.5-0.8 (or at the given
+//                        ones) by size ratio (the rule of docs/NUMERICS.md §1), seeds 1..S (3),
+//                        on a small preset-D box
 //   stability fuzz N   - N random specs within the valid ranges (fixed seeds 1..N)
 // Every case prints one line: outcome, the figures or the typed error, wall time.
 #include <algorithm>
@@ -151,14 +152,20 @@ int main(int argc, char** argv) {
       const char* preset;
       double ratio;
     };
+    // Given shearing safeties (after S) replace the default sweep, at every ratio.
+    std::vector<double> safeties;
+    for (int k = 3; k < argc; ++k) safeties.push_back(std::atof(argv[k]));
+    const bool sweep = safeties.empty();
+    if (sweep) safeties = {0.5, 0.6, 0.7, 0.8};
     std::vector<Row> rows;
     for (double ratio : {1.0, 1.05, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0})
       rows.push_back({"D", ratio});
     rows.push_back({"A", 3.0});
     for (const Row& row : rows)
       for (int seed = 1; seed <= seeds; ++seed)
-        for (double shear : {0.5, 0.6, 0.7, 0.8}) {
-          if ((shear == 0.6 || shear == 0.7) && row.ratio >= kShearSafetyMinSizeRatio) continue;
+        for (double shear : safeties) {
+          if (sweep && (shear == 0.6 || shear == 0.7) && row.ratio >= kShearSafetyMinSizeRatio)
+            continue;
           json r = small_d();
           r["preset"] = row.preset;
           r["seed"] = seed;

@@ -10,7 +10,7 @@ namespace shearbox {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'B', 'S', 'P', 'E', 'C', 'I', 'M'};
-constexpr std::uint32_t kFormat = 2;  // 2: SpecimenState::order_psi6
+constexpr std::uint32_t kFormat = 3;  // 2: SpecimenState::order_psi6; 3: Particles::contacts
 
 class Writer {
  public:
@@ -92,7 +92,7 @@ void fields(IO& io, C& c) {
   auto& p = c.world.particles;
   for (auto* v :
        {&p.x, &p.y, &p.vx, &p.vy, &p.theta, &p.omega, &p.fx, &p.fy, &p.torque, &p.radius, &p.mass,
-        &p.inv_mass, &p.inv_inertia, &p.applied_fx, &p.applied_fy, &p.applied_torque})
+        &p.inv_mass, &p.inv_inertia, &p.contacts, &p.applied_fx, &p.applied_fy, &p.applied_torque})
     io.vec(*v);
   io.flag(p.has_applied_loads);
   io.vec(c.world.bodies);
@@ -143,11 +143,11 @@ std::optional<SpecimenCheckpoint> decode_checkpoint(std::string_view bytes) {
   fields(r, c);
   if (!r.ok() || !r.at_end()) return std::nullopt;
   const std::size_t n = c.world.particles.x.size();
-  for (const auto* v :
-       {&c.world.particles.y, &c.world.particles.vx, &c.world.particles.vy,
-        &c.world.particles.theta, &c.world.particles.omega, &c.world.particles.fx,
-        &c.world.particles.fy, &c.world.particles.torque, &c.world.particles.radius,
-        &c.world.particles.mass, &c.world.particles.inv_mass, &c.world.particles.inv_inertia})
+  for (const auto* v : {&c.world.particles.y, &c.world.particles.vx, &c.world.particles.vy,
+                        &c.world.particles.theta, &c.world.particles.omega, &c.world.particles.fx,
+                        &c.world.particles.fy, &c.world.particles.torque, &c.world.particles.radius,
+                        &c.world.particles.mass, &c.world.particles.inv_mass,
+                        &c.world.particles.inv_inertia, &c.world.particles.contacts})
     if (v->size() != n) return std::nullopt;
   for (const ContactList* l : {&c.world.pairs, &c.world.wall_pairs}) {
     if (l->start.size() != n + 1 || l->start.back() != l->other.size() ||

@@ -24,7 +24,7 @@ struct ContactForce {
   double ft;  // tangential force on the first body along t (the second body gets -ft)
   double kn;  // current normal tangent stiffness, for the time step and the platen servo
   double kt;  // current tangential stiffness, for the rolling spring
-  double cn;  // current normal dashpot coefficient (unit: N s/m), for servo gains
+  double cn;  // normal dashpot coefficient as it acts (implicit_dashpot; N s/m), for servo gains
 };
 
 // Caps spring + dashpot at `limit` (Coulomb for forces, mu_r R* Fn for rolling moments). On
@@ -41,6 +41,51 @@ inline double cap_spring_dashpot(double& spring, double dashpot, double limit) {
   return slip ? spring : total;
 }
 
+// The dashpots, integrated over the step on split masses (docs/NUMERICS.md §1). Alone, a
+// dashpot c on a mode of inverse mass w takes the relative velocity v to v e^(-g) over the step,
+// g = c dt w, an impulse (1 - e^(-g)) v / w: the dashpot acts as c (1 - e^(-g)) / g. The engine
+// takes e^(-g) as 1 / (1 + g + g^2/2 + g^3/6), which like e^(-g) lies in (0, 1) for every g
+// (correctly rounded in every SIMD lane, unlike a vectorised exp): the velocity decays and never
+// reverses, so the dashpot only takes kinetic energy, at any step. With w the mode's inverse
+// mass after each disk's mass and inertia are shared out among its contacts ("mass splitting"),
+// that holds for all contacts together, and the dashpots no longer limit the step. For g << 1
+// the dashpot is c itself (error g^3 / 24).
+inline double implicit_dashpot(double c, double dt_w) {
+  const double g = c * dt_w;
+  return c * (1.0 + g * (0.5 + g * (1.0 / 6.0))) / (1.0 + g * (1.0 + g * (0.5 + g * (1.0 / 6.0))));
+}
+
+// dt times the split inverse masses of one contact's three dashpot modes (implicit_dashpot). A
+// disk's share is 1 / n of its mass and inertia, n = max(1, its contacts at the last step);
+// its rotational inertia is shared once more, half to the tangential and half to the rolling
+// dashpots (both turn it). With s = n_i / m_i + n_j / m_j (0 for a wall's side):
+//  - normal: s;
+//  - tangential: n (1/m + a^2 / (I/2)) per disk, a <= r and I = m r^2 / 2: at most 5 s;
+//  - rolling: n / (I/2) per disk, 2 (n_i / I_i + n_j / I_j).
+// The guarantee holds while no disk more than doubles its contacts within one step (then each
+// contact's update still does not reverse its relative motion on the shares).
+struct DashpotWeights {
+  double normal = 0.0;
+  double tangential = 0.0;
+  double rolling = 0.0;
+};
+inline double dashpot_share(double contacts) { return std::max(1.0, contacts); }
+// One disk's side of the weights: dt n / m and dt 2 n / I.
+struct DashpotSide {
+  double translation, rotation;
+};
+inline DashpotSide dashpot_side(double dt, double contacts, double inv_mass, double inv_inertia) {
+  const double n = dt * dashpot_share(contacts);
+  return {n * inv_mass, 2.0 * n * inv_inertia};
+}
+inline DashpotWeights dashpot_weights(DashpotSide a, DashpotSide b) {
+  DashpotWeights w;
+  w.normal = a.translation + b.translation;
+  w.tangential = 5.0 * w.normal;
+  w.rolling = a.rotation + b.rotation;
+  return w;
+}
+
 // Hertz–Mindlin with viscous dashpots and Coulomb limit; updates the tangential history
 // `ft_spring`. `a` = sqrt(R* delta) and `damp` = sqrt(m* a) are the two square roots of the law,
 // passed in so that a caller can compute them for many contacts in one independent pass.
@@ -49,12 +94,13 @@ inline double cap_spring_dashpot(double& spring, double dashpot, double limit) {
 // the spring would hold (MODEL.md §3.2).
 template <bool Frictional = true>
 inline ContactForce hertz_mindlin_at(const ContactCoefficients& c, const ContactKinematics& k,
-                                     double a, double damp, double dt, double& ft_spring) {
+                                     double a, double damp, double dt, const DashpotWeights& w,
+                                     double& ft_spring) {
   const double kn = c.kn_coef * a;                  // kn = 2 E* sqrt(R* delta)
   const double kt = c.kt_coef * a;                  // kt = 8 G* sqrt(R* delta)
   const double fn_el = (2.0 / 3.0) * kn * k.delta;  // (4/3) E* sqrt(R*) delta^(3/2)
   // Normal: vn > 0 when separating, so the dashpot adds to the repulsion on approach. No tension.
-  const double cn = c.cn_coef * damp;
+  const double cn = implicit_dashpot(c.cn_coef * damp, w.normal);
   const double fn = std::max(0.0, fn_el - cn * k.vn);
   if constexpr (!Frictional) {
     ft_spring = 0.0;
@@ -62,20 +108,22 @@ inline ContactForce hertz_mindlin_at(const ContactCoefficients& c, const Contact
   }
   // Tangential: incremental spring (a scalar along t rotates with the contact frame in 2D).
   ft_spring += kt * k.vt * dt;
-  const double ft = cap_spring_dashpot(ft_spring, c.ct_coef * damp * k.vt, c.friction * fn);
+  const double ct = implicit_dashpot(c.ct_coef * damp, w.tangential);
+  const double ft = cap_spring_dashpot(ft_spring, ct * k.vt, c.friction * fn);
   return {fn, ft, kn, kt, cn};
 }
 
 template <bool Frictional = true>
 inline ContactForce hertz_mindlin(const ContactCoefficients& c, const ContactKinematics& k,
-                                  double dt, double& ft_spring) {
+                                  double dt, const DashpotWeights& w, double& ft_spring) {
   const double a = std::sqrt(k.r_star * k.delta);  // contact half-width, sqrt(R* delta)
-  return hertz_mindlin_at<Frictional>(c, k, a, std::sqrt(k.m_star * a), dt, ft_spring);
+  return hertz_mindlin_at<Frictional>(c, k, a, std::sqrt(k.m_star * a), dt, w, ft_spring);
 }
 
 // Rolling resistance, elastic–plastic spring–dashpot (Ai et al. 2011 model C), MODEL.md §3.4.
 // w_rel = omega_first - omega_second; returns the moment on the first body (the second gets -M).
-// kt is the tangential stiffness (k_r = kt R*^2); i_roll the equivalent rolling inertia I_r.
+// kt is the tangential stiffness (k_r = kt R*^2); i_roll the equivalent rolling inertia I_r;
+// c_r the rolling dashpot as it acts (implicit_dashpot).
 inline double rolling_moment_with(const ContactCoefficients& c, double r_star, double kt, double fn,
                                   double c_r, double w_rel, double dt, double& mr_spring) {
   const double kr = kt * r_star * r_star;
@@ -85,8 +133,10 @@ inline double rolling_moment_with(const ContactCoefficients& c, double r_star, d
 // c_r = 2 eta_r sqrt(I_r k_r) is the rolling dashpot coefficient; rolling_moment_with takes it
 // from a caller that has it in closed form (the pair pass: one square root fewer per contact).
 inline double rolling_moment(const ContactCoefficients& c, double r_star, double kt, double fn,
-                             double i_roll, double w_rel, double dt, double& mr_spring) {
-  const double c_r = c.rolling_damping_coef * std::sqrt(i_roll * kt * r_star * r_star);
+                             double i_roll, double w_rel, double dt, double dt_w,
+                             double& mr_spring) {  // dt_w: DashpotWeights::rolling
+  const double c_r =
+      implicit_dashpot(c.rolling_damping_coef * std::sqrt(i_roll * kt * r_star * r_star), dt_w);
   return rolling_moment_with(c, r_star, kt, fn, c_r, w_rel, dt, mr_spring);
 }
 

@@ -14,6 +14,10 @@ void World::contact_samples(std::vector<ContactSample>& out) const {
   out.clear();
   const Particles& p = particles_;
   if (stale_) return;  // no step yet: no lists, no contacts
+  // The dashpots as the step applies them (implicit, on the split masses).
+  const auto side = [&p, this](std::size_t i) {
+    return dashpot_side(dt_, p.contacts[i], p.inv_mass[i], p.inv_inertia[i]);
+  };
   for (std::uint32_t i = 0; i < p.size(); ++i) {
     for (std::uint32_t k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
       const std::uint32_t j = pairs_.other[k];
@@ -30,7 +34,8 @@ void World::contact_samples(std::vector<ContactSample>& out) const {
       kin.vn = dvx * nx + dvy * ny;
       kin.vt = -dvx * ny + dvy * nx - (p.omega[i] * ai + p.omega[j] * aj);
       double spring = pairs_.ft[k];
-      const ContactForce f = hertz_mindlin(pair_coef_, kin, 0.0, spring);
+      const ContactForce f =
+          hertz_mindlin(pair_coef_, kin, 0.0, dashpot_weights(side(i), side(j)), spring);
       out.push_back({i,
                      static_cast<std::int32_t>(j),
                      {p.x[i] + ai * nx, p.y[i] + ai * ny},
@@ -55,7 +60,8 @@ void World::contact_samples(std::vector<ContactSample>& out) const {
       // A contact handed from a face to a vertex this step keeps its spring on the entry that
       // owned it; an entry that was not touching starts from zero, as the step would.
       double spring = wall_pairs_.touching[k] ? wall_pairs_.ft[k] : 0.0;
-      const ContactForce f = hertz_mindlin(wall_coef_, w.kin, 0.0, spring);
+      const ContactForce f =
+          hertz_mindlin(wall_coef_, w.kin, 0.0, dashpot_weights(side(i), {0, 0}), spring);
       out.push_back(
           {i, -1 - b, {w.cx, w.cy}, {w.nx, w.ny}, {w.ai * w.nx, w.ai * w.ny}, f.fn, f.ft});
     }

@@ -56,19 +56,17 @@ ContactCoefficients wall_coefficients(const Material& m) {
   return make(e / (1.0 - nu * nu), m.shear_modulus / (2.0 - nu), m, m.wall_friction);
 }
 
-double damped_critical_step(const Material& m, double mass, double k) {
-  // Explicit (symplectic Euler) stability bound of a damped oscillator: dt < (2 / w) (sqrt(1 +
-  // z^2) - z), w = sqrt(k / m_eff), z = c / (2 sqrt(k m_eff)). Stiffest modes of the smallest
-  // disks (mass m) at stiffness k (docs/NUMERICS.md derives both):
-  //  - normal, a pair of smallest disks: m_eff = m* = m / 2, z = beta_n;
+double critical_step(double mass, double k) {
+  // The springs' bound with the dashpots implicit on the split masses (contact_law.hpp,
+  // docs/NUMERICS.md §1). Per mode, symplectic Euler with the dashpot as the factor
+  // a = 1 / (1 + c dt w) on the start-of-step velocity is stable for (w dt)^2 < 2 (1 + a),
+  // w = sqrt(k / m_eff); a lies in (0, 1] whatever the damping, so dt < sqrt(2) / w always holds.
+  // Stiffest modes of the smallest disks (mass m) at stiffness k:
+  //  - normal, a pair of smallest disks: m_eff = m / 2, sqrt(2) / w = sqrt(m / k);
   //  - tangential with rolling, same pair: 1/m_eff = 1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j = 6/m,
-  //    z = beta_t sqrt(m* / m_eff) = beta_t sqrt(3).
-  // Undamped this is sqrt(2 m / k) and 2 sqrt(m / (6 k)); the usual bare 2 sqrt(m / k)
-  // (MODEL.md §4.2) is larger than both, and with beta = 1 about 9x the tangential bound.
-  const double bn = m.damping_ratio_normal, bt = m.damping_ratio_shear * std::sqrt(3.0);
-  const double normal = std::sqrt(2.0 * mass / k) * (std::sqrt(1.0 + bn * bn) - bn);
-  const double tangential = 2.0 * std::sqrt(mass / (6.0 * k)) * (std::sqrt(1.0 + bt * bt) - bt);
-  return std::min(normal, tangential);
+  //    sqrt(2) / w = sqrt(m / (3 k)), the smaller.
+  // The usual bare 2 sqrt(m / k) (MODEL.md §4.2) is 3.5x larger.
+  return std::sqrt(mass / (3.0 * k));
 }
 
 double stiffness_floor(const Material& m, double r_max, double ratio) {

@@ -47,10 +47,11 @@ ContactCoefficients wall_coefficients(const Material& m);
 // Young's modulus E = 2 G (1 + nu).
 double youngs_modulus(const Material& m);
 
-// The explicit (symplectic Euler) stability bound of the stiffest damped modes of a disk of
-// `mass` at contact stiffness `stiffness` (docs/NUMERICS.md §1): the smaller of the normal and
-// the tangential-rotational mode. World's automatic step and the spec's work estimate share it.
-double damped_critical_step(const Material& m, double mass, double stiffness);
+// The stability bound of the stiffest modes of a disk of `mass` at contact stiffness `stiffness`
+// (docs/NUMERICS.md §1): the springs' bound, the dashpots being implicit (contact_law.hpp); the
+// tangential-rotational pair mode is the faster one. World's automatic step and the spec's work
+// estimate share it.
+double critical_step(double mass, double stiffness);
 // The stiffness floor of the automatic step while no contact is loaded: a wall contact of the
 // largest disk (R* = r) and a pair of the largest disks (R* = r/2), both at overlap
 // ratio x r_max.

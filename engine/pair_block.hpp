@@ -84,7 +84,10 @@ template <bool Rolling, bool Energy, bool Frictional>
     kin.vt = -dvx * ny + dvy * nx - (wi * ai + wj * aj);
     const double s_old = o.ft_spring[q];
     double s = s_old;
-    const ContactForce f = hertz_mindlin_at<Frictional>(c, kin, o.a[q], o.damp[q], dt, s);
+    const DashpotWeights w =
+        dashpot_weights(dashpot_side(dt, b.contacts[i], b.inv_mass[i], b.inv_inertia[i]),
+                        dashpot_side(dt, b.contacts[j], b.inv_mass[j], b.inv_inertia[j]));
+    const ContactForce f = hertz_mindlin_at<Frictional>(c, kin, o.a[q], o.damp[q], dt, w, s);
     o.ft_spring[q] = s;
     // Force on i: -fn n + ft t, with t = (-ny, nx); j gets the opposite. Both torques are
     // a * ft (lever arm a n on i and -a n on j, force +-ft t).
@@ -101,8 +104,8 @@ template <bool Rolling, bool Energy, bool Frictional>
     if constexpr (Rolling) {
       const double m_old = o.mr_spring[q];
       double m = m_old;
-      const double mroll = rolling_moment_with(c, kin.r_star, f.kt, f.fn,
-                                               o.roll_damp[q] * o.damp[q], wi - wj, dt, m);
+      const double c_r = implicit_dashpot(o.roll_damp[q] * o.damp[q], w.rolling);
+      const double mroll = rolling_moment_with(c, kin.r_star, f.kt, f.fn, c_r, wi - wj, dt, m);
       o.mr_spring[q] = m;
       // The rolling moment goes into the torques here rather than as a second sum per disk
       // in pass 3b: one dependent addition fewer per contact on each disk's running torque.

@@ -25,6 +25,7 @@ std::size_t Particles::add(Vec2 position, double r, double density, double thick
   mass.push_back(0.0);
   inv_mass.push_back(0.0);
   inv_inertia.push_back(0.0);
+  contacts.push_back(0.0);
   if (has_applied_loads) {
     applied_fx.push_back(0.0);
     applied_fy.push_back(0.0);
@@ -59,7 +60,7 @@ void Particles::enable_applied_loads() {
 
 void Particles::reserve(std::size_t n) {
   for (auto* v : {&x, &y, &vx, &vy, &theta, &omega, &fx, &fy, &torque, &radius, &mass, &inv_mass,
-                  &inv_inertia})
+                  &inv_inertia, &contacts})
     v->reserve(n);
 }
 

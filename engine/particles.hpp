@@ -20,6 +20,9 @@ struct DiskArrays {
   const double* omega;
   const double* radius;
   const double* mass;
+  const double* inv_mass;
+  const double* inv_inertia;
+  const double* contacts;
 };
 
 struct Particles {
@@ -30,6 +33,10 @@ struct Particles {
   // Constant per particle (unit: m, kg). inv_mass = inv_inertia = 0 makes a particle immovable
   // while `mass` still enters the contact damping.
   std::vector<double> radius, mass, inv_mass, inv_inertia;
+  // Each disk's contacts (pairs and walls) at the last step, as a count: it shares the disk's
+  // mass and inertia out among its contacts' dashpots in the next step (contact_law.hpp,
+  // DashpotWeights). State: a checkpoint carries it, since the next step depends on it.
+  std::vector<double> contacts;
   // Optional applied loads, allocated only by enable_applied_loads() (unit: N, N m).
   std::vector<double> applied_fx, applied_fy, applied_torque;
   bool has_applied_loads = false;
@@ -44,7 +51,8 @@ struct Particles {
   void enable_applied_loads();
   void reserve(std::size_t n);
   DiskArrays arrays() const {
-    return {x.data(), y.data(), vx.data(), vy.data(), omega.data(), radius.data(), mass.data()};
+    return {x.data(),      y.data(),    vx.data(),       vy.data(),          omega.data(),
+            radius.data(), mass.data(), inv_mass.data(), inv_inertia.data(), contacts.data()};
   }
 };
 

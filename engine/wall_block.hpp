@@ -79,7 +79,10 @@ template <bool Rolling, bool Energy, bool Frictional>
                            d.vx[i], d.vy[i], wi, ri, mi);
     const double s_old = ft_list[k];
     double spring = s_old;
-    const ContactForce cf = hertz_mindlin<Frictional>(c, f.kin, dt, spring);
+    // The wall's side is none: a wall body does not move under one contact's impulse.
+    const DashpotWeights w =
+        dashpot_weights(dashpot_side(dt, d.contacts[i], d.inv_mass[i], d.inv_inertia[i]), {0, 0});
+    const ContactForce cf = hertz_mindlin<Frictional>(c, f.kin, dt, w, spring);
     if constexpr (Energy) {
       out_dn[q] = normal_dissipation((2.0 / 3.0) * cf.kn * f.delta, cf.fn, f.kin.vn, dt);
       out_dt[q] = tangential_dissipation(cf.ft, f.kin.vt, s_old, spring, cf.kt, dt);
@@ -90,7 +93,7 @@ template <bool Rolling, bool Energy, bool Frictional>
       const double i_roll = 1.5 * mi * ri * ri;
       const double m_old = mr_list[k];
       double m = m_old;
-      mroll = rolling_moment(c, ri, cf.kt, cf.fn, i_roll, wi - bw[b], dt, m);
+      mroll = rolling_moment(c, ri, cf.kt, cf.fn, i_roll, wi - bw[b], dt, w.rolling, m);
       out_mr[q] = m;
       if constexpr (Energy)
         out_dr[q] = rolling_dissipation(mroll, wi - bw[b], m_old, m, cf.kt * ri * ri, dt);

@@ -62,9 +62,7 @@ double World::critical_time_step() const {
   return critical_step_for(std::max(last_.k_max, stiffness_floor()));
 }
 
-double World::critical_step_for(double k) const {
-  return damped_critical_step(material_, m_min_, k);
-}
+double World::critical_step_for(double k) const { return critical_step(m_min_, k); }
 
 WorldState World::save_state() const {
   if (stale_) throw InvalidSetup("save_state needs a stepped world (the lists are stale)");
@@ -193,7 +191,7 @@ void World::check_step(bool within_limits) const {
       throw NumericalInstability("overlap_ratio", s.max_overlap_ratio, limits.max_overlap_ratio,
                                  steps_, "overlap over the smaller radius");
     throw NumericalInstability("time_step_s", dt_, critical_step_for(s.k_max), steps_,
-                               "fixed step above the critical step of the stiffest damped mode");
+                               "fixed step above the critical step of the stiffest mode");
   }
   if (!std::isfinite(s.kinetic_energy))
     throw NumericalInstability("kinetic_energy", s.kinetic_energy, 0.0, steps_,

@@ -43,12 +43,11 @@
 namespace shearbox {
 
 struct TimeStepConfig {
-  // dt = safety * dt_c, dt_c the stability bound of the stiffest damped mode (normal, or
-  // tangential with rolling) of the smallest disks at the largest stiffness k_max (MODEL.md
-  // §4.2). The usual dt_c = 2 sqrt(m_min / k_max) with safety 0.2 is, at damping ratios of 1,
-  // 1.8x the real bound of the tangential mode and heats a sheared packing ~100-fold in kinetic
-  // energy (docs/NUMERICS.md §1). Set by the caller (the job spec's numerics.time_step_safety,
-  // MODEL.md §4.3); unset, the World refuses it.
+  // dt = safety * dt_c, dt_c the stability bound of the stiffest mode (the tangential-rotational
+  // one) of the smallest disks at the largest stiffness k_max, sqrt(m_min / (3 k_max)): the
+  // springs' bound, the dashpots being implicit on split masses (contact_law.hpp, MODEL.md §4.2,
+  // docs/NUMERICS.md §1). Set by the caller (the job spec's numerics.time_step_safety, MODEL.md
+  // §4.3); unset, the World refuses it.
   double safety = kUnset;
   // > 0: use this step (unit: s) instead, and stop with numerical_instability if it exceeds dt_c.
   double fixed = 0.0;
@@ -190,7 +189,7 @@ class World {
   const StepStats& last_step() const { return last_; }
   std::int64_t neighbor_builds() const { return search_.stats().builds; }
   double skin() const { return skin_; }
-  // Stability bound of the stiffest damped mode at the stiffness of the last step (unit: s).
+  // Stability bound of the stiffest mode at the stiffness of the last step (unit: s).
   double critical_time_step() const;
   // Number of live contacts as of the last step.
   std::int64_t contact_count() const { return last_.pair_contacts + last_.wall_contacts; }
@@ -247,6 +246,9 @@ class World {
   // rolling dashpot coefficient over the damping scale and 1 / R*^2.
   std::vector<double> pair_r_star_, pair_m_star_, pair_inv_r_min_, pair_roll_damp_,
       pair_inv_r_star2_;
+  // Each disk's contacts in this step, counted by the force passes (a thread's partners beyond
+  // its rows go to its spill buffer); the integration pass makes them Particles::contacts.
+  std::vector<double> contacts_now_;
   SimdLevel simd_ = SimdLevel::baseline;  // the level the passes run at (config, machine)
   std::unique_ptr<ThreadTeam> team_;
   std::vector<ThreadScratch> scratch_;

@@ -77,6 +77,7 @@ void World::contact_forces(int t) {
   std::fill(p.fx.begin() + begin, p.fx.begin() + end, 0.0);
   std::fill(p.fy.begin() + begin, p.fy.begin() + end, 0.0);
   std::fill(p.torque.begin() + begin, p.torque.begin() + end, 0.0);
+  std::fill(contacts_now_.begin() + begin, contacts_now_.begin() + end, 0.0);
   s.d_normal = s.d_tangential = s.d_rolling = 0.0;
   // Rolling, energy tracking and friction are compile-time switches of the contact loops: off
   // means the code is not there (MODEL.md §3.4: no cost when rolling is off; no tangential
@@ -126,6 +127,8 @@ void World::pair_forces(int t) {
   double* const spill_fx = s.fx.data();
   double* const spill_fy = s.fy.data();
   double* const spill_tq = s.torque.data();
+  double* const count = contacts_now_.data();
+  double* const spill_count = s.spill_contacts.data();
   const double* const x = p.x.data();
   const double* const y = p.y.data();
   const double* const r = p.radius.data();
@@ -152,7 +155,7 @@ void World::pair_forces(int t) {
   std::uint32_t row_next = start[row + 1];
   double xi = x[row], yi = y[row], ri = r[row];
   std::uint32_t i = row;  // the sums' running row
-  double fxi = 0.0, fyi = 0.0, tqi = 0.0;
+  double fxi = 0.0, fyi = 0.0, tqi = 0.0, ni = 0.0;
   const std::uint32_t e_end = start[row_end];
   for (std::uint32_t e0 = start[row]; e0 < e_end;) {
     const std::uint32_t e1 = std::min(e_end, e0 + pair_block::kBlock);
@@ -196,7 +199,8 @@ void World::pair_forces(int t) {
         fx[i] += fxi;
         fy[i] += fyi;
         tq[i] += tqi;
-        fxi = fyi = tqi = 0.0;
+        count[i] += ni;
+        fxi = fyi = tqi = ni = 0.0;
         i = o.row[q];
       }
       const std::uint32_t j = o.other[q], k = o.entry[q];
@@ -208,6 +212,8 @@ void World::pair_forces(int t) {
       (own ? fy : spill_fy)[j] -= fyk;
       tqi += o.torque_i[q];
       (own ? tq : spill_tq)[j] += o.torque_j[q];
+      ni += 1.0;
+      (own ? count : spill_count)[j] += 1.0;
       ft[k] = o.ft_spring[q];
       if constexpr (Energy) {
         d_normal += o.d_normal[q];
@@ -227,6 +233,7 @@ void World::pair_forces(int t) {
   fx[i] += fxi;
   fy[i] += fyi;
   tq[i] += tqi;
+  count[i] += ni;
   s.add_pair_sums<Energy>(k_max, overlap_max, contacts, fn_sum, d_normal, d_tangential, d_rolling);
 }
 
@@ -315,6 +322,7 @@ void World::wall_forces(int t) {
     fx[i] += o.fx[q];
     fy[i] += o.fy[q];
     tq[i] += o.torque[q];
+    contacts_now_[i] += 1.0;
     ThreadScratch::BodyLoad& load = s.body[o.body[q]];
     load.fx -= o.fx[q];
     load.fy -= o.fy[q];
@@ -348,7 +356,8 @@ void World::gather_spills(int t) {
       p.fx[i] += o.fx[i];
       p.fy[i] += o.fy[i];
       p.torque[i] += o.torque[i];
-      o.fx[i] = o.fy[i] = o.torque[i] = 0.0;
+      contacts_now_[i] += o.spill_contacts[i];
+      o.fx[i] = o.fy[i] = o.torque[i] = o.spill_contacts[i] = 0.0;
     }
   }
 }

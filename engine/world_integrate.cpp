@@ -13,9 +13,9 @@ namespace {
 // The integration pass over rows [begin, end) (World::integrate_rows).
 namespace integrate {
 struct Arrays {
-  double *x, *y, *theta, *vx, *vy, *omega;
+  double *x, *y, *theta, *vx, *vy, *omega, *contacts;
   const double *fx, *fy, *torque, *applied_fx, *applied_fy, *applied_torque;
-  const double *mass, *inv_mass, *inv_inertia, *radius, *x_built, *y_built;
+  const double *mass, *inv_mass, *inv_inertia, *radius, *x_built, *y_built, *contacts_now;
 };
 struct Sums {
   double kinetic = 0.0, speed2_max = 0.0, drift2_max = 0.0;
@@ -32,6 +32,8 @@ template <bool Applied, bool Damped>
   double* __restrict const vx = a.vx;
   double* __restrict const vy = a.vy;
   double* __restrict const omega = a.omega;
+  double* __restrict const contacts = a.contacts;
+  const double* __restrict const contacts_now = a.contacts_now;
   const double* __restrict const fx = a.fx;
   const double* __restrict const fy = a.fy;
   const double* __restrict const torque = a.torque;
@@ -77,6 +79,7 @@ template <bool Applied, bool Damped>
     x[i] = xi;
     y[i] = yi;
     theta[i] += wi * dt;
+    contacts[i] = contacts_now[i];  // the next step's dashpot shares (contact_law.hpp)
     const double v2 = vxi * vxi + vyi * vyi, ri = radius[i], s2 = wi * wi * ri * ri;
     kinetic += 0.5 * mi * (v2 + 0.5 * s2);  // I = m r^2 / 2
     // Surface speed of the spin counts too: a rotational blow-up shows there first.
@@ -110,12 +113,26 @@ template <bool Applied, bool Damped>
 void World::integrate_rows(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
-  const integrate::Arrays a{p.x.data(),          p.y.data(),          p.theta.data(),
-                            p.vx.data(),         p.vy.data(),         p.omega.data(),
-                            p.fx.data(),         p.fy.data(),         p.torque.data(),
-                            p.applied_fx.data(), p.applied_fy.data(), p.applied_torque.data(),
-                            p.mass.data(),       p.inv_mass.data(),   p.inv_inertia.data(),
-                            p.radius.data(),     x_built_.data(),     y_built_.data()};
+  const integrate::Arrays a{p.x.data(),
+                            p.y.data(),
+                            p.theta.data(),
+                            p.vx.data(),
+                            p.vy.data(),
+                            p.omega.data(),
+                            p.contacts.data(),
+                            p.fx.data(),
+                            p.fy.data(),
+                            p.torque.data(),
+                            p.applied_fx.data(),
+                            p.applied_fy.data(),
+                            p.applied_torque.data(),
+                            p.mass.data(),
+                            p.inv_mass.data(),
+                            p.inv_inertia.data(),
+                            p.radius.data(),
+                            x_built_.data(),
+                            y_built_.data(),
+                            contacts_now_.data()};
   integrate::Sums sums;
   simd::at_simd_level(simd_, [&] {
     sums = integrate::rows<Applied, Damped>(a, row_begin_[static_cast<std::size_t>(t)],

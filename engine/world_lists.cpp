@@ -74,6 +74,8 @@ void World::derive() {
       }
     }
 
+  contacts_now_.resize(n);
+
   // Split rows so each thread gets about the same number of list entries.
   const int threads = team_->size();
   row_begin_.assign(static_cast<std::size_t>(threads) + 1, static_cast<std::uint32_t>(n));
@@ -106,6 +108,7 @@ void World::derive() {
     s.fx.assign(spills ? n : 0, 0.0);
     s.fy.assign(spills ? n : 0, 0.0);
     s.torque.assign(spills ? n : 0, 0.0);
+    s.spill_contacts.assign(spills ? n : 0, 0.0);
     s.body.assign(walls_.bodies().size(), {});
     s.wall_touch.resize(wall_pairs_.start[own_end] - wall_pairs_.start[row_begin_[t]]);
   }

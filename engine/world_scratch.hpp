@@ -18,7 +18,7 @@ namespace shearbox {
 struct alignas(64) World::ThreadScratch {
   // Spill buffer: partners' shares in later threads' rows (World::contact_forces), up to row
   // spill_end; empty if the thread's entries have no such partner (one thread).
-  std::vector<double> fx, fy, torque;
+  std::vector<double> fx, fy, torque, spill_contacts;
   std::uint32_t spill_end = 0;
   struct BodyLoad {
     double fx = 0.0, fy = 0.0, moment = 0.0, stiffness = 0.0, damping = 0.0;

@@ -23,14 +23,16 @@ struct ImpactResult {
   double vt_after = 0.0, omega_after = 0.0;
 };
 
-// Two identical disks approaching head-on at relative speed v.
-ImpactResult pair_impact(double v, double damping, double dt) {
-  World w(impact_config(dt), glass(0.5, damping));
+// Two identical disks approaching head-on at relative speed v, in a world of config c; the
+// steps in contact go to *steps when given.
+ImpactResult pair_impact_in(const WorldConfig& c, double v, double damping, int* steps = nullptr) {
+  World w(c, glass(0.5, damping));
   w.add_particle({-kR - 1e-9, 0.0}, kR);
   w.add_particle({kR + 1e-9, 0.0}, kR);
   auto& p = w.particles();
   p.vx[0] = 0.5 * v;
   p.vx[1] = -0.5 * v;
+  if (steps) *steps = 0;
   ImpactResult out;
   bool touched = false;
   for (int s = 0; s < 1'000'000; ++s) {
@@ -41,12 +43,17 @@ ImpactResult pair_impact(double v, double damping, double dt) {
       touched = true;
       out.duration += w.dt();
       out.max_force = std::max(out.max_force, std::abs(p.fx[0]));
+      if (steps) ++*steps;
     } else if (touched) {
       break;
     }
   }
   out.restitution = (p.vx[1] - p.vx[0]) / v;
   return out;
+}
+
+ImpactResult pair_impact(double v, double damping, double dt) {
+  return pair_impact_in(impact_config(dt), v, damping);
 }
 
 // A disk hitting a fixed flat wall (y = 0) with normal speed vn and tangential speed vt.
@@ -149,5 +156,42 @@ TEST_CASE("oblique impact in gross sliding: rebound spin and tangential velocity
     const double sliding_spin = 2.0 * mu * (1.0 + got.restitution) * vn / kR;
     CHECK(-got.omega_after < sliding_spin);
     CHECK(-got.omega_after > 0.0);
+  }
+}
+
+// The same impacts at the automatic step (docs/NUMERICS.md §1): the step a run takes, at the
+// shipped safeties 0.5 (preparation) and 0.8 (shearing) and at 1.0. The dashpots are integrated
+// over the step, so the springs alone set it and an impact spans only 5-15 steps: the elastic
+// impact keeps Hertz's overlap, force and rebound, the duration is resolved to a step, and the
+// damping still rules the rebound, if less strongly than when resolved (at beta = 1 a rebound
+// of 0.17-0.26 against 0.12: the dashpot acts on the start-of-step velocity of each step).
+TEST_CASE("impacts at the automatic step keep Hertz's peak and rebound") {
+  World probe(impact_config(1e-9), glass());
+  const double m = disk_mass(probe, kR);
+  const HertzImpact want = hertz_impact(0.5 * m, 0.5 * kR, e_star_pair(probe.material()), 1.0);
+  for (double safety : {0.5, 0.8, 1.0}) {
+    CAPTURE(safety);
+    int steps = 0;
+    const auto impact = [&](double beta) {
+      WorldConfig c = impact_config(0.0);
+      c.time_step.safety = safety;
+      return pair_impact_in(c, 1.0, beta, &steps);
+    };
+    const ImpactResult elastic = impact(0.0);
+    CAPTURE(steps);
+    CHECK(steps >= 4);
+    CHECK(rel_err(elastic.max_overlap, want.max_overlap) < 0.03);
+    CHECK(rel_err(elastic.max_force, want.max_force) < 0.03);
+    CHECK(rel_err(elastic.duration, want.duration) < 1.0 / steps + 0.01);  // within a step
+    CHECK(std::abs(elastic.restitution - 1.0) < 0.01);
+    double previous = elastic.restitution;
+    for (double beta : {0.1, 0.4, 1.0}) {
+      CAPTURE(beta);
+      const double e = impact(beta).restitution;
+      CHECK(e < previous);
+      CHECK(e >= 0.0);
+      previous = e;
+    }
+    CHECK(previous < 0.3);
   }
 }

@@ -94,7 +94,7 @@ TEST_CASE("rolling law: the moment never exceeds mu_r R* Fn") {
   for (int s = 0; s < 20000; ++s) {
     const double fn = rng.uniform(0.0, 50.0), kt = rng.uniform(1e5, 1e7);
     const double w_rel = rng.uniform(-50.0, 50.0), r_star = 2.5e-4, i_roll = 1e-10;
-    const double moment = rolling_moment(c, r_star, kt, fn, i_roll, w_rel, 1e-6, spring);
+    const double moment = rolling_moment(c, r_star, kt, fn, i_roll, w_rel, 1e-6, 0.0, spring);
     const double limit = m.rolling_friction * r_star * fn;
     REQUIRE(std::abs(moment) <= limit * (1.0 + 1e-14));
     REQUIRE(std::abs(spring) <= limit * (1.0 + 1e-14));
@@ -198,8 +198,8 @@ TEST_CASE("frictionless contacts skip the tangential history and change nothing"
     kin.vn = 1e-2 * u(rng);
     kin.vt = 1e-2 * u(rng);
     double spring_general = 1e-3 * u(rng), spring_skip = spring_general;
-    const ContactForce g = hertz_mindlin<true>(c, kin, 1e-7, spring_general);
-    const ContactForce f = hertz_mindlin<false>(c, kin, 1e-7, spring_skip);
+    const ContactForce g = hertz_mindlin<true>(c, kin, 1e-7, DashpotWeights{}, spring_general);
+    const ContactForce f = hertz_mindlin<false>(c, kin, 1e-7, DashpotWeights{}, spring_skip);
     CHECK(f.fn == g.fn);
     CHECK(f.kn == g.kn);
     CHECK(f.kt == g.kt);

@@ -194,7 +194,13 @@ def check_series(driver, wait, base, shots):
         worst = max(max(abs(a[0] - b[0]), abs(a[1] - b[1]))
                     for a, b in zip(sorted(drawn), sorted(points)))
         check(worst <= px, "each %s marker is its envelope point (worst %.2g kPa)" % (state, worst))
-        check(dom["x-domain"][0] == 0 and dom["y-domain"][0] == 0, "both axes start at 0")
+        # The fitted lines start at sigma_n = 0, at c': a negative c' (three noisy points of a
+        # small box can give one) takes the shear axis below 0, else it starts at 0.
+        c_low = min([0.0] + [env[s]["cohesion_kPa"] for s in ("peak", "critical")
+                             if env[s].get("cohesion_kPa") is not None])
+        check(dom["x-domain"][0] == 0 and (dom["y-domain"][0] == 0 if c_low == 0 else
+                                           dom["y-domain"][0] <= c_low),
+              "the axes start at 0 (the shear axis at c' %.3g kPa if that is below)" % c_low)
     table = driver.find_element(By.ID, "envelope").text
     check("%.4g" % env["peak"]["phi_deg"] in table and "c′ (kPa)" in table,
           "the envelope table shows peak phi' %.4g deg with units" % env["peak"]["phi_deg"])
