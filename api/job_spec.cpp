@@ -235,15 +235,14 @@ void resolve_defaults(const json& request, JobSpec& spec) {
     std::erase_if(spec.analysis.snapshots_mm,
                   [&](double u) { return u > spec.test.max_displacement_mm; });
   // The shearing stage's safety (job_spec.hpp, docs/NUMERICS.md §1): at the shipped
-  // time_step_safety, the shipped value for the size ratio; at any other, every stage takes that
+  // time_step_safety, the shipped shearing one; at any other, every stage takes that
   // one (a request that chooses its own safety gets it for the whole run). It depends on the
   // values only, so a request that states a default normalises as one that leaves it out (the
   // idempotency rule, docs/SERVICE.md).
   if (!request.contains(json::json_pointer("/numerics/shear_time_step_safety")))
-    spec.numerics.shear_time_step_safety =
-        spec.numerics.time_step_safety == kShippedTimeStepSafety
-            ? shipped_shear_time_step_safety(spec.specimen.dmax_over_dmin)
-            : std::nullopt;
+    spec.numerics.shear_time_step_safety = spec.numerics.time_step_safety == kShippedTimeStepSafety
+                                               ? std::optional<double>(kShippedShearTimeStepSafety)
+                                               : std::nullopt;
 }
 
 // Cross-field rules.
@@ -332,11 +331,6 @@ const std::vector<std::string>& preset_names() {
   return names;
 }
 
-std::optional<double> shipped_shear_time_step_safety(double dmax_over_dmin) {
-  if (dmax_over_dmin >= kShearSafetyMinSizeRatio) return kShippedShearTimeStepSafety;
-  return std::nullopt;
-}
-
 JobSpec preset_spec(const std::string& name) {
   for (const PresetRow& p : kPresets) {
     if (name != p.name) continue;
@@ -344,7 +338,7 @@ JobSpec preset_spec(const std::string& name) {
     s.preset = name;
     s.label = std::string("preset ") + p.name;
     s.specimen.dmax_over_dmin = p.ratio;
-    s.numerics.shear_time_step_safety = shipped_shear_time_step_safety(p.ratio);
+    s.numerics.shear_time_step_safety = kShippedShearTimeStepSafety;
     s.specimen.consolidation_friction = p.mu_p;
     s.test.normal_stress_kPa = p.sigma_kPa;
     return s;

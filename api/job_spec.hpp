@@ -56,22 +56,17 @@ struct TestSpec {
 
 // The shipped time-step safety of generation and consolidation (MODEL.md §4.3).
 inline constexpr double kShippedTimeStepSafety = 0.5;
-// The shipped shearing-stage safety and the size ratio from which it applies (docs/NUMERICS.md
-// §1): the paired error study (docs/BENCHMARKS.md) chose 0.8 for the shearing stage; at
-// dmax/dmin 1.0-1.5 runs at 0.8 heat or stop (docs/STABILITY.md §5), so below 2 the shearing
-// stage keeps time_step_safety.
+// The shipped shearing-stage safety (docs/NUMERICS.md §1), chosen by the paired error study
+// (docs/BENCHMARKS.md), at every size ratio: with the dashpots integrated over the step, narrow
+// packings no longer heat at it (docs/STABILITY.md §5).
 inline constexpr double kShippedShearTimeStepSafety = 0.8;
-inline constexpr double kShearSafetyMinSizeRatio = 2.0;
-// The shipped shearing safety for a size ratio: kShippedShearTimeStepSafety, or none (the
-// shearing stage takes time_step_safety) below kShearSafetyMinSizeRatio.
-std::optional<double> shipped_shear_time_step_safety(double dmax_over_dmin);
 
 struct NumericsSpec {
   double time_step_safety = kUnset;
   // The shearing stage's safety; time_step_safety then applies to generation and consolidation
   // only (a cached specimen is reused across it). null: the same as time_step_safety.
   // parse_job_spec and preset_spec resolve it when a request does not give it (to
-  // shipped_shear_time_step_safety(dmax_over_dmin) at the shipped time_step_safety, to null at
+  // kShippedShearTimeStepSafety at the shipped time_step_safety, to null at
   // any other), so a normalised spec carries the value that runs; a spec built in code without
   // them shears at time_step_safety.
   std::optional<double> shear_time_step_safety;

@@ -275,8 +275,7 @@ void add_numerics_rows(std::vector<SpecField>& t) {
                       "generation and consolidation); null: the same as time_step_safety. When a "
                       "request does not give it: " +
                       text_of(kShippedShearTimeStepSafety) +
-                      " if specimen.dmax_over_dmin >= " + text_of(kShearSafetyMinSizeRatio) +
-                      " and time_step_safety is its default " + safety +
+                      " if time_step_safety is its default " + safety +
                       ", else null. Resolved at submission, so a spec copied from a normalised "
                       "one keeps the resolved value (docs/NUMERICS.md §1)",
        .place = at<&JobSpec::numerics, &NS::shear_time_step_safety>});

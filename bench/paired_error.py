@@ -38,8 +38,11 @@ from error_study import BASE, KEYS, LIMITS, STUDY_BOX, metrics, panel, run_case 
 
 # The reference's shearing stage (issue: small step, I = 1e-4, fine records), on the base's
 # specimen: consolidation keeps the base's safety 0.5.
-REFERENCE_SHEAR = {"test.inertial_number": 1e-4, "numerics.shear_time_step_safety": 0.25,
+# Its step, 0.1 of the springs' bound (docs/NUMERICS.md §1), is the absolute step of the
+# stored studies' reference (0.25 of the explicit-dashpot bound, 0.095 of the springs').
+REFERENCE_SHEAR = {"test.inertial_number": 1e-4, "numerics.shear_time_step_safety": 0.1,
                    "test.record_interval_mm": 0.025}
+PRESETS = ("D", "I")  # --presets narrows them
 # The settings compared with it. "default" is the base of error_study (I 1e-3, safety 0.5 in
 # every stage): the shipped setting until the shearing stage's default became 0.8 (the
 # "safety0.8" variant), decided from this study's figures; it stays the study's baseline, so the
@@ -71,7 +74,7 @@ def cases(out_dir, seeds, extend=0, extend_presets=(), extend_variants=(), varia
     cache = ["--specimen-cache", os.path.join(out_dir, "specimens")]
     groups = {"default": [], "variant": [], "reference": []}
     for seed in range(1, max(seeds, extend) + 1):
-        for preset in ("D", "I"):
+        for preset in PRESETS:
             if seed > seeds and preset not in extend_presets:
                 continue
             wanted = VARIANTS if seed <= seeds else {v: VARIANTS[v] for v in extend_variants}
@@ -145,7 +148,7 @@ def against_default(out_dir, all_cases, m):
              "the seeds; steps: the mean ratio of the steps the results report):", "",
              "| preset | setting | seeds | steps | Δpeak φds | Δend φds | Δpeak ψ | ΔθR |",
              "|" + "---|" * 8]
-    for preset in ("D", "I"):
+    for preset in PRESETS:
         for variant in VARIANTS:
             if variant == "default":
                 continue
@@ -213,7 +216,7 @@ def report(out_dir, all_cases, stored=None):
     lines.append("| preset | setting | seeds | Δpeak φds (mean ± sd) | Δend φds | Δpeak ψ | ΔθR | "
                  "within limits (abs. mean + t se, 95 %) | CPU s (median) |")
     lines.append("|" + "---|" * 9)
-    for preset in ("D", "I"):
+    for preset in PRESETS:
         for variant in list(VARIANTS) + ["reference"]:
             diffs = {k: [] for k in KEYS}
             cpu, stored_cpu = [], []
@@ -397,6 +400,7 @@ def svg(path, summary):
 
 
 def main():
+    global PRESETS
     a = argparse.ArgumentParser()
     a.add_argument("binary")
     a.add_argument("out")
@@ -412,8 +416,11 @@ def main():
                    help="an earlier paired.csv whose reference figures are used instead of runs")
     a.add_argument("--run-missing-references", type=int, default=0, metavar="N",
                    help="with --stored-references: run the references of seeds <= N it lacks")
+    a.add_argument("--presets", default=",".join(PRESETS),
+                   help="comma-separated subset of D,I")
     a.add_argument("--report-only", action="store_true")
     o = a.parse_args()
+    PRESETS = tuple(p for p in o.presets.split(",") if p)
     if o.run_missing_references and not o.stored_references:
         a.error("--run-missing-references needs --stored-references (without it every reference "
                 "runs)")

@@ -164,8 +164,7 @@ int main(int argc, char** argv) {
     for (const Row& row : rows)
       for (int seed = 1; seed <= seeds; ++seed)
         for (double shear : safeties) {
-          if (sweep && (shear == 0.6 || shear == 0.7) && row.ratio >= kShearSafetyMinSizeRatio)
-            continue;
+          if (sweep && (shear == 0.6 || shear == 0.7) && row.ratio >= 2.0) continue;
           json r = small_d();
           r["preset"] = row.preset;
           r["seed"] = seed;

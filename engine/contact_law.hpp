@@ -49,7 +49,7 @@ inline double cap_spring_dashpot(double& spring, double dashpot, double limit) {
 // reverses, so the dashpot only takes kinetic energy, at any step. With w the mode's inverse
 // mass after each disk's mass and inertia are shared out among its contacts ("mass splitting"),
 // that holds for all contacts together, and the dashpots no longer limit the step. For g << 1
-// the dashpot is c itself (error g^3 / 24).
+// the dashpot is c (1 - g/2 + ...): c itself while the step resolves the damping time.
 inline double implicit_dashpot(double c, double dt_w) {
   const double g = c * dt_w;
   return c * (1.0 + g * (0.5 + g * (1.0 / 6.0))) / (1.0 + g * (1.0 + g * (0.5 + g * (1.0 / 6.0))));

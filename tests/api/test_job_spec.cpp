@@ -99,23 +99,21 @@ TEST_CASE("hard limits: particle count and run time, with the limit named") {
   CHECK(estimated_particle_steps(parse_job_spec(json::object())) < JobLimits{}.max_particle_steps);
 }
 
-TEST_CASE("a shearing-stage time-step safety: 0.8 from size ratio 2, null follows, validated") {
+TEST_CASE("a shearing-stage time-step safety: 0.8 at every size ratio, null follows, validated") {
   const JobSpec s = parse_job_spec(json::object());
   CHECK(s.numerics.shear_time_step_safety == 0.8);
   CHECK(to_setup(s).shear_time_step_safety == 0.8);
   CHECK(to_setup(s).time_step_safety == 0.5);
   CHECK(to_json(s)["numerics"]["shear_time_step_safety"] == 0.8);
-  // Below the size ratio 2 the shipped shearing stage keeps time_step_safety (narrow packings
-  // heat at 0.8, docs/NUMERICS.md §1): for the 1.1 presets and for a request's own ratio.
+  // Narrow packings too (they no longer heat at 0.8, docs/NUMERICS.md §1): the 1.1 presets and a
+  // request's own ratio.
   CHECK(parse_job_spec({{"preset", "D"}}).numerics.shear_time_step_safety == 0.8);
   CHECK(preset_spec("D").numerics.shear_time_step_safety == 0.8);
   for (const char* p : {"B", "E", "F", "H", "J"}) {
-    CHECK_FALSE(preset_spec(p).numerics.shear_time_step_safety.has_value());
-    CHECK(to_setup(parse_job_spec({{"preset", p}})).shear_time_step_safety == 0.0);
+    CHECK(preset_spec(p).numerics.shear_time_step_safety == 0.8);
+    CHECK(to_setup(parse_job_spec({{"preset", p}})).shear_time_step_safety == 0.8);
   }
-  CHECK_FALSE(parse_job_spec({{"specimen", {{"dmax_over_dmin", 1.99}}}})
-                  .numerics.shear_time_step_safety.has_value());
-  CHECK(parse_job_spec({{"specimen", {{"dmax_over_dmin", 2.0}}}}).numerics.shear_time_step_safety ==
+  CHECK(parse_job_spec({{"specimen", {{"dmax_over_dmin", 1.0}}}}).numerics.shear_time_step_safety ==
         0.8);
   CHECK(parse_job_spec({{"preset", "F"}, {"specimen", {{"dmax_over_dmin", 3.0}}}})
             .numerics.shear_time_step_safety == 0.8);
@@ -141,8 +139,8 @@ TEST_CASE("a shearing-stage time-step safety: 0.8 from size ratio 2, null follow
             .numerics.shear_time_step_safety == 0.8);
   // The normalised spec carries the resolved value, so a stored spec runs the same again.
   const JobSpec f11 = parse_job_spec({{"preset", "F"}});
-  CHECK(to_json(f11)["numerics"]["shear_time_step_safety"].is_null());
-  CHECK_FALSE(parse_job_spec(to_json(f11)).numerics.shear_time_step_safety.has_value());
+  CHECK(to_json(f11)["numerics"]["shear_time_step_safety"] == 0.8);
+  CHECK(parse_job_spec(to_json(f11)).numerics.shear_time_step_safety == 0.8);
   // null: the shearing stage takes time_step_safety (what a job stored before the 0.8 default
   // meant), and it survives the round trip through the stored spec.
   const JobSpec n = parse_job_spec({{"numerics", {{"shear_time_step_safety", nullptr}}}});
