@@ -10,13 +10,13 @@ namespace shearbox {
 
 namespace {
 
-// Carries history from `old` to `fresh` for entries (owner, other) present in both. Both lists
-// have each row sorted by `other`, so a row is merged in one pass.
-void carry_history(const ContactList& old, ContactList& fresh, std::size_t owners) {
-  const std::size_t rows = std::min(owners, old.start.empty() ? 0 : old.start.size() - 1);
+// Carries history from `old` to `fresh` for the entries (owner, other) of rows [begin, end)
+// present in both. Both lists have each row sorted by `other`, so a row is merged in one pass.
+void carry_rows(const ContactList& old, ContactList& fresh, std::size_t begin, std::size_t end) {
+  end = std::min(end, old.start.empty() ? 0 : old.start.size() - 1);
   const bool rolling = !fresh.mr.empty() && !old.mr.empty();
   const bool touching = !fresh.touching.empty() && !old.touching.empty();
-  for (std::size_t i = 0; i < rows; ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     std::uint32_t a = old.start[i];
     const std::uint32_t a_end = old.start[i + 1];
     for (std::uint32_t b = fresh.start[i]; b < fresh.start[i + 1] && a < a_end; ++b) {
@@ -71,7 +71,7 @@ void NeighborSearch::bin(const Particles& p, double cell, Vec2 lo, Vec2 hi) {
 }
 
 void NeighborSearch::build(const Particles& p, const WallSet& walls, double skin, Vec2 lo, Vec2 hi,
-                           bool rolling, std::int64_t step, ContactList& pairs,
+                           bool rolling, std::int64_t step, ThreadTeam& team, ContactList& pairs,
                            ContactList& wall_pairs) {
   const std::size_t n = p.size();
   double r_max = 0.0;
@@ -85,12 +85,56 @@ void NeighborSearch::build(const Particles& p, const WallSet& walls, double skin
     r_max = std::max(r_max, p.radius[i]);
   }
   bin(p, 2.0 * r_max + skin, lo, hi);
+  build_pairs(p, skin, rolling, team, pairs);
+  build_walls(p, walls, r_max, skin, rolling, wall_pairs);
+  ++stats_.builds;
+}
 
-  // Particle pairs: scan the 3x3 block of cells around each particle, keep j > i.
+// Particle pairs, on the team: each thread finds the entries of a block of consecutive rows into
+// a buffer of its own (the rows are most of a build's time, ~1.6 ms at 10^4 disks, and were its
+// serial part in a two-thread step); the blocks' sizes then fix where each goes in the list, and
+// each thread places its block there and carries its rows' history. Every row is found as by one
+// thread and the blocks go in row order, so the list is the same for any number of threads.
+void NeighborSearch::build_pairs(const Particles& p, double skin, bool rolling, ThreadTeam& team,
+                                 ContactList& pairs) {
+  const std::size_t n = p.size();
+  const auto threads = static_cast<std::size_t>(team.size());
+  blocks_.resize(threads);
+  for (std::size_t t = 0; t < threads; ++t) {  // rows cost about alike: as many rows each
+    blocks_[t].begin = static_cast<std::uint32_t>(n * t / threads);
+    blocks_[t].end = static_cast<std::uint32_t>(n * (t + 1) / threads);
+  }
   ContactList& fresh = scratch_pairs_;
-  reset(fresh, n);
-  for (std::size_t i = 0; i < n; ++i) {
-    row_.clear();
+  fresh.start.resize(n + 1);
+  fresh.start[0] = 0;
+  team.run([&](int t) { find_rows(p, skin, blocks_[static_cast<std::size_t>(t)], fresh); });
+  std::uint32_t entries = 0;
+  for (RowBlock& block : blocks_) {
+    block.base = entries;
+    entries += static_cast<std::uint32_t>(block.other.size());
+  }
+  // Sized, not filled: each thread writes all of its block's part (place_rows).
+  fresh.other.resize(entries);
+  fresh.ft.resize(entries);
+  fresh.mr.resize(rolling ? entries : 0);
+  fresh.touching.clear();  // pair lists keep no touching flags
+  team.run([&](int t) {
+    const RowBlock& block = blocks_[static_cast<std::size_t>(t)];
+    place_rows(block, fresh);
+    // A block's first row begins where the previous block's last row ends, placed by its thread.
+    team.barrier();
+    carry_rows(pairs, fresh, block.begin, block.end);
+  });
+  std::swap(pairs, fresh);
+}
+
+// The 3x3 block of cells around each particle of the block's rows, keeping j > i. The rows'
+// ends go to fresh.start counted from the block's first entry; place_rows adds the block's base.
+void NeighborSearch::find_rows(const Particles& p, double skin, RowBlock& block,
+                               ContactList& fresh) const {
+  block.other.clear();
+  for (std::uint32_t i = block.begin; i < block.end; ++i) {
+    block.row.clear();
     const int cx = static_cast<int>(particle_cell_[i] % static_cast<std::uint32_t>(nx_));
     const int cy = static_cast<int>(particle_cell_[i] / static_cast<std::uint32_t>(nx_));
     const double xi = p.x[i], yi = p.y[i], ri = p.radius[i] + skin;
@@ -101,19 +145,31 @@ void NeighborSearch::build(const Particles& p, const WallSet& walls, double skin
           const std::uint32_t j = cell_items_[k];
           if (j <= i) continue;
           const double dx = p.x[j] - xi, dy = p.y[j] - yi, reach = ri + p.radius[j];
-          if (dx * dx + dy * dy < reach * reach) row_.push_back(j);
+          if (dx * dx + dy * dy < reach * reach) block.row.push_back(j);
         }
       }
     }
-    std::sort(row_.begin(), row_.end());
-    fresh.other.insert(fresh.other.end(), row_.begin(), row_.end());
-    fresh.start[i + 1] = static_cast<std::uint32_t>(fresh.other.size());
+    std::sort(block.row.begin(), block.row.end());
+    block.other.insert(block.other.end(), block.row.begin(), block.row.end());
+    fresh.start[i + 1] = static_cast<std::uint32_t>(block.other.size());
   }
-  finish(fresh, rolling, false);
-  carry_history(pairs, fresh, n);
-  std::swap(pairs, fresh);
+}
 
-  // Particle–wall features: each feature visits the cells its inflated bounding box covers.
+// The block's entries into the list at its base, with empty history.
+void NeighborSearch::place_rows(const RowBlock& block, ContactList& fresh) {
+  for (std::uint32_t i = block.begin; i < block.end; ++i) fresh.start[i + 1] += block.base;
+  const auto base = static_cast<std::ptrdiff_t>(block.base);
+  const auto size = static_cast<std::ptrdiff_t>(block.other.size());
+  std::copy(block.other.begin(), block.other.end(), fresh.other.begin() + base);
+  std::fill(fresh.ft.begin() + base, fresh.ft.begin() + base + size, 0.0);
+  if (!fresh.mr.empty()) std::fill(fresh.mr.begin() + base, fresh.mr.begin() + base + size, 0.0);
+}
+
+// Particle–wall features: each feature visits the cells its inflated bounding box covers. A few
+// hundred features and entries: serial.
+void NeighborSearch::build_walls(const Particles& p, const WallSet& walls, double r_max,
+                                 double skin, bool rolling, ContactList& wall_pairs) {
+  const std::size_t n = p.size();
   ContactList& wfresh = scratch_walls_;
   reset(wfresh, n);
   const auto& features = walls.features();
@@ -147,9 +203,8 @@ void NeighborSearch::build(const Particles& p, const WallSet& walls, double skin
   }
   for (std::size_t i = 0; i < n; ++i) wfresh.start[i + 1] += wfresh.start[i];
   finish(wfresh, rolling, true);
-  carry_history(wall_pairs, wfresh, n);
+  carry_rows(wall_pairs, wfresh, 0, n);
   std::swap(wall_pairs, wfresh);
-  ++stats_.builds;
 }
 
 }  // namespace shearbox

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "particles.hpp"
+#include "thread_team.hpp"
 #include "vec2.hpp"
 #include "walls.hpp"
 
@@ -34,13 +35,26 @@ class NeighborSearch {
  public:
   // Rebuilds both lists for the current positions. Entries within `skin` of contact are kept;
   // history of entries present before and after is carried over. Throws NumericalInstability
-  // (quantity particle_position) for a particle outside [lo, hi].
+  // (quantity particle_position) for a particle outside [lo, hi]. The particle rows are found on
+  // the team's threads; the lists come out the same for any team size.
   void build(const Particles& p, const WallSet& walls, double skin, Vec2 lo, Vec2 hi, bool rolling,
-             std::int64_t step, ContactList& pairs, ContactList& wall_pairs);
+             std::int64_t step, ThreadTeam& team, ContactList& pairs, ContactList& wall_pairs);
   const NeighborSearchStats& stats() const { return stats_; }
 
  private:
+  // One thread's consecutive particle rows [begin, end) and their pair entries while they are
+  // found, before they are placed in the list. Aligned: the threads never share a line.
+  struct alignas(64) RowBlock {
+    std::uint32_t begin = 0, end = 0, base = 0;  // base: where its entries go in the list
+    std::vector<std::uint32_t> other, row;       // row: one row's candidates, to be sorted
+  };
   void bin(const Particles& p, double cell, Vec2 lo, Vec2 hi);
+  void build_pairs(const Particles& p, double skin, bool rolling, ThreadTeam& team,
+                   ContactList& pairs);
+  void find_rows(const Particles& p, double skin, RowBlock& block, ContactList& fresh) const;
+  static void place_rows(const RowBlock& block, ContactList& fresh);
+  void build_walls(const Particles& p, const WallSet& walls, double r_max, double skin,
+                   bool rolling, ContactList& wall_pairs);
   NeighborSearchStats stats_;
   // Grid scratch, kept to avoid reallocating at each build.
   int nx_ = 0, ny_ = 0;
@@ -48,7 +62,7 @@ class NeighborSearch {
   Vec2 lo_;
   std::vector<std::uint32_t> cell_start_, cell_items_, particle_cell_;
   ContactList scratch_pairs_, scratch_walls_;
-  std::vector<std::uint32_t> row_;
+  std::vector<RowBlock> blocks_;  // one per thread of the team
 };
 
 }  // namespace shearbox

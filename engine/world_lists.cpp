@@ -23,8 +23,8 @@ void World::prepare() {
     skin_ = config_.skin > 0.0 ? config_.skin : 0.2 * r_sum / static_cast<double>(p.size());
   }
   walls_.update_features();
-  search_.build(p, walls_, skin_, config_.domain_lo, config_.domain_hi, rolling_, steps_, pairs_,
-                wall_pairs_);
+  search_.build(p, walls_, skin_, config_.domain_lo, config_.domain_hi, rolling_, steps_, *team_,
+                pairs_, wall_pairs_);
   x_built_ = p.x;
   y_built_ = p.y;
   max_drift2_ = 0.0;

@@ -1,9 +1,13 @@
 // The Verlet lists find exactly the contacts an all-pairs search finds, on random polydisperse
-// packings, before and after large displacements (many list rebuilds and skin-limited drifts).
+// packings, before and after large displacements (many list rebuilds and skin-limited drifts);
+// and the same lists, history included, whatever the number of threads that build them.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <memory>
 #include <vector>
 
 #include "engine/random.hpp"
@@ -104,4 +108,54 @@ TEST_CASE("Verlet lists equal the all-pairs search on polydisperse packings, rat
     CAPTURE(ratio);
     run_case(ratio, 11 + static_cast<std::uint64_t>(ratio));
   }
+}
+
+TEST_CASE("the lists and their history come out the same for any number of threads") {
+  // NeighborSearch::build finds the particle rows on the world's threads, each a block of rows,
+  // and places the blocks one after another: the lists must not depend on how many there are.
+  // A packing grown and sheared on one thread, with rolling resistance (so both springs carry
+  // history), is restored into worlds of 1, 2 and 3 threads, whose lists are rebuilt from it.
+  const double side = 0.01;
+  WorldConfig cfg = box_world_config(side);
+  Material m = grains();
+  m.rolling_friction = 0.1;
+  Material consolidation = grains();
+  consolidation.friction = 0.1;
+  World grown(cfg, consolidation);
+  fill_loaded_box(grown, side, 300, 0.175e-3, 0.525e-3, 21, 100e3);
+  grown.set_material(m);
+  grown.walls().bodies()[2].velocity = {0.01, 0.0};
+  grown.run(500);
+  const WorldState state = grown.save_state();
+  std::vector<std::unique_ptr<World>> worlds;
+  for (const int threads : {1, 2, 3}) {
+    WorldConfig c = cfg;
+    c.threads = threads;
+    auto w = std::make_unique<World>(c, m);
+    for (const WallBody& b : grown.walls().bodies()) w->walls().add(b);
+    w->restore_state(state);
+    const std::int64_t builds = w->neighbor_builds();
+    w->invalidate();  // rebuilt at the next step, the restored history carried over
+    w->step();
+    REQUIRE(w->neighbor_builds() == builds + 1);
+    worlds.push_back(std::move(w));
+  }
+  // One step's contact pass has run on the rebuilt lists: its springs depend only on each
+  // contact's own state, so they too must match bit for bit.
+  const ContactList &pairs = worlds[0]->pair_list(), &walls = worlds[0]->wall_list();
+  for (std::size_t k = 1; k < worlds.size(); ++k) {
+    CAPTURE(k + 1);
+    const ContactList &p = worlds[k]->pair_list(), &w = worlds[k]->wall_list();
+    CHECK(p.start == pairs.start);
+    CHECK(p.other == pairs.other);
+    CHECK(std::memcmp(p.ft.data(), pairs.ft.data(), pairs.ft.size() * sizeof(double)) == 0);
+    CHECK(std::memcmp(p.mr.data(), pairs.mr.data(), pairs.mr.size() * sizeof(double)) == 0);
+    CHECK(w.start == walls.start);
+    CHECK(w.other == walls.other);
+    CHECK(w.touching == walls.touching);
+    CHECK(std::memcmp(w.ft.data(), walls.ft.data(), walls.ft.size() * sizeof(double)) == 0);
+  }
+  // The comparison could fail: history was carried into the rebuilt lists.
+  CHECK(std::count_if(pairs.ft.begin(), pairs.ft.end(), [](double f) { return f != 0.0; }) > 100);
+  CHECK(std::count_if(pairs.mr.begin(), pairs.mr.end(), [](double f) { return f != 0.0; }) > 100);
 }
