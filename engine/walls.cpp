@@ -1,6 +1,7 @@
 #include "walls.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "errors.hpp"
@@ -58,24 +59,38 @@ void WallSet::add(WallBody body) {
 }
 
 void WallSet::update_features() {
-  // One cosine and sine per body, not two per feature: this runs every step, and a sawtooth
-  // platen has hundreds of features.
-  rotation_.resize(bodies_.size());
-  for (std::size_t b = 0; b < bodies_.size(); ++b)
-    rotation_[b] = {std::cos(bodies_[b].angle), std::sin(bodies_[b].angle)};
+  // This runs every step, serially between the threaded passes, and sawtooth platens have
+  // hundreds of features. So one cosine and sine per body, not two per feature; and a body's
+  // turned geometry (its features' offsets from its reference point, face vectors, 1 / |e|^2)
+  // is redone only when its angle has changed since (the platens of a shear box only translate):
+  // the same angle's bits give the same values, so the features come out as if redone each time.
+  turned_.resize(bodies_.size());
+  turned_a_.resize(features_.size());
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+    const auto bits = std::bit_cast<std::uint64_t>(bodies_[b].angle);
+    Turn& turn = turned_[b];
+    turn.stale = !turn.done || turn.angle_bits != bits;
+    if (!turn.stale) continue;
+    turn = {bits, {std::cos(bodies_[b].angle), std::sin(bodies_[b].angle)}, true, true};
+  }
   for (std::size_t k = 0; k < features_.size(); ++k) {
     WallFeature& f = features_[k];
-    const WallBody& body = bodies_[static_cast<std::size_t>(f.body)];
-    const Vec2 cs = rotation_[static_cast<std::size_t>(f.body)];
-    const Vec2 a = body.position + rotate(local_[k].a, cs);
+    const Turn& turn = turned_[static_cast<std::size_t>(f.body)];
+    if (turn.stale) turn_feature(k, turn.cs);
+    const Vec2 a = bodies_[static_cast<std::size_t>(f.body)].position + turned_a_[k];
     f.ax = a.x;
     f.ay = a.y;
-    if (f.kind == WallFeature::face) {
-      const Vec2 e = rotate(local_[k].b - local_[k].a, cs);
-      f.ex = e.x;
-      f.ey = e.y;
-      f.inv_len2 = 1.0 / dot(e, e);
-    }
+  }
+}
+
+void WallSet::turn_feature(std::size_t k, Vec2 cs) {
+  WallFeature& f = features_[k];
+  turned_a_[k] = rotate(local_[k].a, cs);
+  if (f.kind == WallFeature::face) {
+    const Vec2 e = rotate(local_[k].b - local_[k].a, cs);
+    f.ex = e.x;
+    f.ey = e.y;
+    f.inv_len2 = 1.0 / dot(e, e);
   }
 }
 

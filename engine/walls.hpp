@@ -123,7 +123,16 @@ class WallSet {
   };
   std::vector<LocalFeature> local_;
   std::vector<WallFeature> features_;
-  std::vector<Vec2> rotation_;  // per body: (cos, sin) of its angle, scratch of update_features
+  // Per body: the angle (its bits) its features were last turned to, its (cos, sin), whether
+  // that was done at all, and whether the current update_features turns them again.
+  struct Turn {
+    std::uint64_t angle_bits = 0;
+    Vec2 cs;
+    bool done = false, stale = true;
+  };
+  std::vector<Turn> turned_;
+  std::vector<Vec2> turned_a_;  // per feature: local a turned to its body's angle
+  void turn_feature(std::size_t k, Vec2 cs);
 };
 
 }  // namespace shearbox

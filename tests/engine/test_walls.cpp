@@ -180,3 +180,42 @@ TEST_CASE("a disk sliding over a tooth tip keeps its tangential spring") {
   CHECK(min_ratio > 0.98 * mu);
   CHECK(max_ratio < 1.0001 * mu);
 }
+
+TEST_CASE("features follow their body's pose whether it turns, stops turning or turns back") {
+  // WallSet::update_features turns a body's features only when its angle changed since the last
+  // call: the features must still be those of a body set up at that pose from the start.
+  const auto fresh = [](Vec2 position, double angle) {
+    WallSet s;
+    WallBody b = sawtooth(3, 0.5e-3);
+    b.position = position;
+    b.angle = angle;
+    s.add(b);
+    return s.features();
+  };
+  const auto same = [](const std::vector<WallFeature>& a, const std::vector<WallFeature>& b) {
+    REQUIRE(a.size() == b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      CAPTURE(k);
+      CHECK(a[k].ax == b[k].ax);
+      CHECK(a[k].ay == b[k].ay);
+      if (a[k].kind != WallFeature::face) continue;
+      CHECK(a[k].ex == b[k].ex);
+      CHECK(a[k].ey == b[k].ey);
+      CHECK(a[k].inv_len2 == b[k].inv_len2);
+    }
+  };
+  WallSet walls;
+  walls.add(sawtooth(3, 0.5e-3));
+  WallBody& body = walls.bodies()[0];
+  const struct {
+    Vec2 position;
+    double angle;
+  } poses[] = {{{1e-3, 0.0}, 0.0}, {{1e-3, 2e-3}, 0.3}, {{2e-3, 2e-3}, 0.3}, {{2e-3, 0.0}, 0.0}};
+  for (const auto& pose : poses) {
+    CAPTURE(pose.angle);
+    body.position = pose.position;
+    body.angle = pose.angle;
+    walls.update_features();
+    same(walls.features(), fresh(pose.position, pose.angle));
+  }
+}
