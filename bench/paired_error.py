@@ -308,7 +308,8 @@ def report(out_dir, all_cases, stored=None):
                             "norm_peak": norm_peak})
     lines.append("")
     lines.append("Δ = setting − reference on the same specimen (seed); the reference shears it "
-                 "at I = 1e-4, shear safety 0.25, records every 0.025 mm. The verdict column "
+                 "at I = 1e-4, shear safety %g, records every 0.025 mm. The verdict column "
+                 % REFERENCE_SHEAR["numerics.shear_time_step_safety"] +
                  "gives |mean| + t standard errors (95 %, Student t, n - 1 degrees of freedom) "
                  "against the limit, for peak φds, end φds and "
                  "peak ψ in that order. The reference row gives its values' mean and their "
