@@ -50,9 +50,11 @@ inline double cap_spring_dashpot(double& spring, double dashpot, double limit) {
 // mass after each disk's mass and inertia are shared out among its contacts ("mass splitting"),
 // that holds for all contacts together, and the dashpots no longer limit the step. For g << 1
 // the dashpot is c (1 - g/2 + ...): c itself while the step resolves the damping time.
+// As c P(g) / Q(g), P = 1 + g/2 + g^2/6 and Q = 1 + g P.
+inline double dashpot_numerator(double g) { return 1.0 + g * (0.5 + g * (1.0 / 6.0)); }
 inline double implicit_dashpot(double c, double dt_w) {
-  const double g = c * dt_w;
-  return c * (1.0 + g * (0.5 + g * (1.0 / 6.0))) / (1.0 + g * (1.0 + g * (0.5 + g * (1.0 / 6.0))));
+  const double g = c * dt_w, p = dashpot_numerator(g);
+  return c * p / (1.0 + g * p);
 }
 
 // dt times the split inverse masses of one contact's three dashpot modes (implicit_dashpot). A
@@ -70,19 +72,34 @@ struct DashpotWeights {
   double rolling = 0.0;
 };
 inline double dashpot_share(double contacts) { return std::max(1.0, contacts); }
-// One disk's side of the weights: dt n / m and dt 2 n / I.
+// One disk's side of the weights over dt: n / m and 2 n / I (World keeps them per disk).
 struct DashpotSide {
   double translation, rotation;
 };
-inline DashpotSide dashpot_side(double dt, double contacts, double inv_mass, double inv_inertia) {
-  const double n = dt * dashpot_share(contacts);
+inline DashpotSide dashpot_side(double contacts, double inv_mass, double inv_inertia) {
+  const double n = dashpot_share(contacts);
   return {n * inv_mass, 2.0 * n * inv_inertia};
 }
-inline DashpotWeights dashpot_weights(DashpotSide a, DashpotSide b) {
+// A contact's normal and tangential dashpots as they act (implicit_dashpot) with one division
+// instead of two: the divider, shared with the square roots, bounds the contact pass
+// (docs/NUMERICS.md §9). Q >= 1, so the product stays far from overflow. (The rolling one keeps
+// its own division: sharing it would make rolling resistance at mu_r -> 0 differ from rolling
+// off in the last bit.)
+struct Dashpots {
+  double normal, tangential;
+};
+inline Dashpots implicit_dashpots(double cn, double ct, const DashpotWeights& w) {
+  const double gn = cn * w.normal, gt = ct * w.tangential;
+  const double pn = dashpot_numerator(gn), pt = dashpot_numerator(gt);
+  const double qn = 1.0 + gn * pn, qt = 1.0 + gt * pt;
+  const double inv = 1.0 / (qn * qt);
+  return {cn * pn * qt * inv, ct * pt * qn * inv};
+}
+inline DashpotWeights dashpot_weights(double dt, DashpotSide a, DashpotSide b) {
   DashpotWeights w;
-  w.normal = a.translation + b.translation;
+  w.normal = dt * (a.translation + b.translation);
   w.tangential = 5.0 * w.normal;
-  w.rolling = a.rotation + b.rotation;
+  w.rolling = dt * (a.rotation + b.rotation);
   return w;
 }
 
@@ -100,16 +117,17 @@ inline ContactForce hertz_mindlin_at(const ContactCoefficients& c, const Contact
   const double kt = c.kt_coef * a;                  // kt = 8 G* sqrt(R* delta)
   const double fn_el = (2.0 / 3.0) * kn * k.delta;  // (4/3) E* sqrt(R*) delta^(3/2)
   // Normal: vn > 0 when separating, so the dashpot adds to the repulsion on approach. No tension.
-  const double cn = implicit_dashpot(c.cn_coef * damp, w.normal);
-  const double fn = std::max(0.0, fn_el - cn * k.vn);
   if constexpr (!Frictional) {
+    const double cn = implicit_dashpot(c.cn_coef * damp, w.normal);
     ft_spring = 0.0;
-    return {fn, 0.0, kn, kt, cn};
+    return {std::max(0.0, fn_el - cn * k.vn), 0.0, kn, kt, cn};
   }
+  const Dashpots d = implicit_dashpots(c.cn_coef * damp, c.ct_coef * damp, w);
+  const double cn = d.normal;
+  const double fn = std::max(0.0, fn_el - cn * k.vn);
   // Tangential: incremental spring (a scalar along t rotates with the contact frame in 2D).
   ft_spring += kt * k.vt * dt;
-  const double ct = implicit_dashpot(c.ct_coef * damp, w.tangential);
-  const double ft = cap_spring_dashpot(ft_spring, ct * k.vt, c.friction * fn);
+  const double ft = cap_spring_dashpot(ft_spring, d.tangential * k.vt, c.friction * fn);
   return {fn, ft, kn, kt, cn};
 }
 

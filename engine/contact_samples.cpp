@@ -15,8 +15,8 @@ void World::contact_samples(std::vector<ContactSample>& out) const {
   const Particles& p = particles_;
   if (stale_) return;  // no step yet: no lists, no contacts
   // The dashpots as the step applies them (implicit, on the split masses).
-  const auto side = [&p, this](std::size_t i) {
-    return dashpot_side(dt_, p.contacts[i], p.inv_mass[i], p.inv_inertia[i]);
+  const auto side = [this](std::size_t i) {
+    return DashpotSide{dashpot_translation_[i], dashpot_rotation_[i]};
   };
   for (std::uint32_t i = 0; i < p.size(); ++i) {
     for (std::uint32_t k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
@@ -35,7 +35,7 @@ void World::contact_samples(std::vector<ContactSample>& out) const {
       kin.vt = -dvx * ny + dvy * nx - (p.omega[i] * ai + p.omega[j] * aj);
       double spring = pairs_.ft[k];
       const ContactForce f =
-          hertz_mindlin(pair_coef_, kin, 0.0, dashpot_weights(side(i), side(j)), spring);
+          hertz_mindlin(pair_coef_, kin, 0.0, dashpot_weights(dt_, side(i), side(j)), spring);
       out.push_back({i,
                      static_cast<std::int32_t>(j),
                      {p.x[i] + ai * nx, p.y[i] + ai * ny},
@@ -61,7 +61,7 @@ void World::contact_samples(std::vector<ContactSample>& out) const {
       // owned it; an entry that was not touching starts from zero, as the step would.
       double spring = wall_pairs_.touching[k] ? wall_pairs_.ft[k] : 0.0;
       const ContactForce f =
-          hertz_mindlin(wall_coef_, w.kin, 0.0, dashpot_weights(side(i), {0, 0}), spring);
+          hertz_mindlin(wall_coef_, w.kin, 0.0, dashpot_weights(dt_, side(i), {0.0, 0.0}), spring);
       out.push_back(
           {i, -1 - b, {w.cx, w.cy}, {w.nx, w.ny}, {w.ai * w.nx, w.ai * w.ny}, f.fn, f.ft});
     }

@@ -84,9 +84,11 @@ template <bool Rolling, bool Energy, bool Frictional>
     kin.vt = -dvx * ny + dvy * nx - (wi * ai + wj * aj);
     const double s_old = o.ft_spring[q];
     double s = s_old;
+    // The rotation sides only while rolling: the normal and tangential weights need the
+    // translation sides alone.
     const DashpotWeights w =
-        dashpot_weights(dashpot_side(dt, b.contacts[i], b.inv_mass[i], b.inv_inertia[i]),
-                        dashpot_side(dt, b.contacts[j], b.inv_mass[j], b.inv_inertia[j]));
+        dashpot_weights(dt, {b.dashpot_translation[i], Rolling ? b.dashpot_rotation[i] : 0.0},
+                        {b.dashpot_translation[j], Rolling ? b.dashpot_rotation[j] : 0.0});
     const ContactForce f = hertz_mindlin_at<Frictional>(c, kin, o.a[q], o.damp[q], dt, w, s);
     o.ft_spring[q] = s;
     // Force on i: -fn n + ft t, with t = (-ny, nx); j gets the opposite. Both torques are

@@ -20,9 +20,10 @@ struct DiskArrays {
   const double* omega;
   const double* radius;
   const double* mass;
-  const double* inv_mass;
-  const double* inv_inertia;
-  const double* contacts;
+  // Each disk's side of its contacts' dashpot weights over dt (contact_law.hpp, DashpotSide):
+  // n / m and 2 n / I with n = max(1, its contacts at the last step). The World's, not state.
+  const double* dashpot_translation = nullptr;
+  const double* dashpot_rotation = nullptr;
 };
 
 struct Particles {
@@ -51,8 +52,7 @@ struct Particles {
   void enable_applied_loads();
   void reserve(std::size_t n);
   DiskArrays arrays() const {
-    return {x.data(),      y.data(),    vx.data(),       vy.data(),          omega.data(),
-            radius.data(), mass.data(), inv_mass.data(), inv_inertia.data(), contacts.data()};
+    return {x.data(), y.data(), vx.data(), vy.data(), omega.data(), radius.data(), mass.data()};
   }
 };
 

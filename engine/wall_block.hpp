@@ -80,8 +80,8 @@ template <bool Rolling, bool Energy, bool Frictional>
     const double s_old = ft_list[k];
     double spring = s_old;
     // The wall's side is none: a wall body does not move under one contact's impulse.
-    const DashpotWeights w =
-        dashpot_weights(dashpot_side(dt, d.contacts[i], d.inv_mass[i], d.inv_inertia[i]), {0, 0});
+    const DashpotWeights w = dashpot_weights(
+        dt, {d.dashpot_translation[i], Rolling ? d.dashpot_rotation[i] : 0.0}, {0.0, 0.0});
     const ContactForce cf = hertz_mindlin<Frictional>(c, f.kin, dt, w, spring);
     if constexpr (Energy) {
       out_dn[q] = normal_dissipation((2.0 / 3.0) * cf.kn * f.delta, cf.fn, f.kin.vn, dt);
@@ -90,10 +90,9 @@ template <bool Rolling, bool Energy, bool Frictional>
     const double fxk = -cf.fn * f.nx - cf.ft * f.ny, fyk = -cf.fn * f.ny + cf.ft * f.nx;
     double mroll = 0.0;
     if constexpr (Rolling) {
-      const double i_roll = 1.5 * mi * ri * ri;
       const double m_old = mr_list[k];
       double m = m_old;
-      mroll = rolling_moment(c, ri, cf.kt, cf.fn, i_roll, wi - bw[b], dt, w.rolling, m);
+      mroll = rolling_moment(c, ri, cf.kt, cf.fn, 1.5 * mi * ri * ri, wi - bw[b], dt, w.rolling, m);
       out_mr[q] = m;
       if constexpr (Energy)
         out_dr[q] = rolling_dissipation(mroll, wi - bw[b], m_old, m, cf.kt * ri * ri, dt);

@@ -230,6 +230,7 @@ class World {
   template <bool Rolling, bool Energy, bool Frictional>
   void wall_forces(int t);
   void gather_spills(int t);
+  DiskArrays disk_arrays() const;  // the particles' arrays and the dashpot sides
   template <bool Applied, bool Damped>
   void integrate_rows(int t);
   double stiffness_floor() const;
@@ -249,6 +250,9 @@ class World {
   // Each disk's contacts in this step, counted by the force passes (a thread's partners beyond
   // its rows go to its spill buffer); the integration pass makes them Particles::contacts.
   std::vector<double> contacts_now_;
+  // Each disk's dashpot sides (DiskArrays::dashpot_translation, _rotation) from
+  // Particles::contacts: by the integration pass each step, and at each derive().
+  std::vector<double> dashpot_translation_, dashpot_rotation_;
   SimdLevel simd_ = SimdLevel::baseline;  // the level the passes run at (config, machine)
   std::unique_ptr<ThreadTeam> team_;
   std::vector<ThreadScratch> scratch_;

@@ -132,7 +132,7 @@ void World::pair_forces(int t) {
   const double* const x = p.x.data();
   const double* const y = p.y.data();
   const double* const r = p.radius.data();
-  const DiskArrays bodies = p.arrays();
+  const DiskArrays bodies = disk_arrays();
   const std::uint32_t* const start = pairs_.start.data();
   const std::uint32_t* const other = pairs_.other.data();
   const double* const r_star = pair_r_star_.data();
@@ -312,7 +312,7 @@ void World::wall_forces(int t) {
   }
   // Pass 3b: frame and law per contact, independent iterations, vectorised like the pair law;
   // pass 3c: the sums into the disks and the bodies in row order, as one loop would take them.
-  const DiskArrays disks = p.arrays();
+  const DiskArrays disks = disk_arrays();
   simd::at_simd_level(simd_, [&] {
     wall_block::wall_law<Rolling, Energy, Frictional>(c, dt, n, disks, list.ft.data(),
                                                       list.mr.data(), o);

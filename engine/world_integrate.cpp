@@ -13,7 +13,7 @@ namespace {
 // The integration pass over rows [begin, end) (World::integrate_rows).
 namespace integrate {
 struct Arrays {
-  double *x, *y, *theta, *vx, *vy, *omega, *contacts;
+  double *x, *y, *theta, *vx, *vy, *omega, *contacts, *dashpot_translation, *dashpot_rotation;
   const double *fx, *fy, *torque, *applied_fx, *applied_fy, *applied_torque;
   const double *mass, *inv_mass, *inv_inertia, *radius, *x_built, *y_built, *contacts_now;
 };
@@ -33,6 +33,8 @@ template <bool Applied, bool Damped>
   double* __restrict const vy = a.vy;
   double* __restrict const omega = a.omega;
   double* __restrict const contacts = a.contacts;
+  double* __restrict const dashpot_translation = a.dashpot_translation;
+  double* __restrict const dashpot_rotation = a.dashpot_rotation;
   const double* __restrict const contacts_now = a.contacts_now;
   const double* __restrict const fx = a.fx;
   const double* __restrict const fy = a.fy;
@@ -79,7 +81,11 @@ template <bool Applied, bool Damped>
     x[i] = xi;
     y[i] = yi;
     theta[i] += wi * dt;
-    contacts[i] = contacts_now[i];  // the next step's dashpot shares (contact_law.hpp)
+    // The next step's dashpot shares (contact_law.hpp, dashpot_side).
+    contacts[i] = contacts_now[i];
+    const double share = std::max(1.0, contacts_now[i]);
+    dashpot_translation[i] = share * inv_mass[i];
+    dashpot_rotation[i] = 2.0 * share * inv_inertia[i];
     const double v2 = vxi * vxi + vyi * vyi, ri = radius[i], s2 = wi * wi * ri * ri;
     kinetic += 0.5 * mi * (v2 + 0.5 * s2);  // I = m r^2 / 2
     // Surface speed of the spin counts too: a rotational blow-up shows there first.
@@ -113,26 +119,29 @@ template <bool Applied, bool Damped>
 void World::integrate_rows(int t) {
   ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
   Particles& p = particles_;
-  const integrate::Arrays a{p.x.data(),
-                            p.y.data(),
-                            p.theta.data(),
-                            p.vx.data(),
-                            p.vy.data(),
-                            p.omega.data(),
-                            p.contacts.data(),
-                            p.fx.data(),
-                            p.fy.data(),
-                            p.torque.data(),
-                            p.applied_fx.data(),
-                            p.applied_fy.data(),
-                            p.applied_torque.data(),
-                            p.mass.data(),
-                            p.inv_mass.data(),
-                            p.inv_inertia.data(),
-                            p.radius.data(),
-                            x_built_.data(),
-                            y_built_.data(),
-                            contacts_now_.data()};
+  integrate::Arrays a{};
+  a.x = p.x.data();
+  a.y = p.y.data();
+  a.theta = p.theta.data();
+  a.vx = p.vx.data();
+  a.vy = p.vy.data();
+  a.omega = p.omega.data();
+  a.contacts = p.contacts.data();
+  a.dashpot_translation = dashpot_translation_.data();
+  a.dashpot_rotation = dashpot_rotation_.data();
+  a.fx = p.fx.data();
+  a.fy = p.fy.data();
+  a.torque = p.torque.data();
+  a.applied_fx = p.applied_fx.data();
+  a.applied_fy = p.applied_fy.data();
+  a.applied_torque = p.applied_torque.data();
+  a.mass = p.mass.data();
+  a.inv_mass = p.inv_mass.data();
+  a.inv_inertia = p.inv_inertia.data();
+  a.radius = p.radius.data();
+  a.x_built = x_built_.data();
+  a.y_built = y_built_.data();
+  a.contacts_now = contacts_now_.data();
   integrate::Sums sums;
   simd::at_simd_level(simd_, [&] {
     sums = integrate::rows<Applied, Damped>(a, row_begin_[static_cast<std::size_t>(t)],

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "contact_law.hpp"
 #include "world.hpp"
 #include "world_scratch.hpp"
 
@@ -75,6 +76,13 @@ void World::derive() {
     }
 
   contacts_now_.resize(n);
+  dashpot_translation_.resize(n);
+  dashpot_rotation_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const DashpotSide s = dashpot_side(p.contacts[i], p.inv_mass[i], p.inv_inertia[i]);
+    dashpot_translation_[i] = s.translation;
+    dashpot_rotation_[i] = s.rotation;
+  }
 
   // Split rows so each thread gets about the same number of list entries.
   const int threads = team_->size();
@@ -116,6 +124,13 @@ void World::derive() {
     dt_ = config_.time_step.fixed > 0.0 ? config_.time_step.fixed
                                         : config_.time_step.safety * critical_time_step();
   stale_ = false;
+}
+
+DiskArrays World::disk_arrays() const {
+  DiskArrays d = particles_.arrays();
+  d.dashpot_translation = dashpot_translation_.data();
+  d.dashpot_rotation = dashpot_rotation_.data();
+  return d;
 }
 
 }  // namespace shearbox
