@@ -145,8 +145,9 @@ int main(int argc, char** argv) {
   }
   if (what == "ratio" || what == "all") {
     // 3 mm of shear, so a step that heats the packing has room to do it; the same specimen at
-    // every shearing safety (it is not in the specimen key). Below the rule's ratio 2 also
-    // 0.6 and 0.7, where the narrow packings' bound lies; preset A (300 kPa) at ratio 3.
+    // every shearing safety (it is not in the specimen key). The default sweep adds 0.6 and 0.7
+    // below a ratio of 2, where the explicit-dashpot engine's narrow packings found their bound;
+    // preset A (300 kPa) at ratio 3.
     const int seeds = what == "ratio" && argc > 2 ? std::atoi(argv[2]) : 3;
     struct Row {
       const char* preset;

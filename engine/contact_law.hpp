@@ -80,11 +80,19 @@ inline DashpotSide dashpot_side(double contacts, double inv_mass, double inv_ine
   const double n = dashpot_share(contacts);
   return {n * inv_mass, 2.0 * n * inv_inertia};
 }
+inline DashpotWeights dashpot_weights(double dt, DashpotSide a, DashpotSide b) {
+  DashpotWeights w;
+  w.normal = dt * (a.translation + b.translation);
+  w.tangential = 5.0 * w.normal;
+  w.rolling = dt * (a.rotation + b.rotation);
+  return w;
+}
+
 // A contact's normal and tangential dashpots as they act (implicit_dashpot) with one division
-// instead of two: the divider, shared with the square roots, bounds the contact pass
-// (docs/NUMERICS.md §9). Q >= 1, so the product stays far from overflow. (The rolling one keeps
-// its own division: sharing it would make rolling resistance at mu_r -> 0 differ from rolling
-// off in the last bit.)
+// instead of two: the divider, shared with the square roots, bounds the contact pass (as
+// World::derive's per-entry constants note). Q >= 1, so the product stays far from overflow. (The
+// rolling one keeps its own division: sharing it would make rolling resistance at mu_r -> 0 differ
+// from rolling off in the last bit.)
 struct Dashpots {
   double normal, tangential;
 };
@@ -94,13 +102,6 @@ inline Dashpots implicit_dashpots(double cn, double ct, const DashpotWeights& w)
   const double qn = 1.0 + gn * pn, qt = 1.0 + gt * pt;
   const double inv = 1.0 / (qn * qt);
   return {cn * pn * qt * inv, ct * pt * qn * inv};
-}
-inline DashpotWeights dashpot_weights(double dt, DashpotSide a, DashpotSide b) {
-  DashpotWeights w;
-  w.normal = dt * (a.translation + b.translation);
-  w.tangential = 5.0 * w.normal;
-  w.rolling = dt * (a.rotation + b.rotation);
-  return w;
 }
 
 // Hertz–Mindlin with viscous dashpots and Coulomb limit; updates the tangential history
@@ -150,9 +151,10 @@ inline double rolling_moment_with(const ContactCoefficients& c, double r_star, d
 }
 // c_r = 2 eta_r sqrt(I_r k_r) is the rolling dashpot coefficient; rolling_moment_with takes it
 // from a caller that has it in closed form (the pair pass: one square root fewer per contact).
+// dt_w: the rolling weight (DashpotWeights::rolling).
 inline double rolling_moment(const ContactCoefficients& c, double r_star, double kt, double fn,
                              double i_roll, double w_rel, double dt, double dt_w,
-                             double& mr_spring) {  // dt_w: DashpotWeights::rolling
+                             double& mr_spring) {
   const double c_r =
       implicit_dashpot(c.rolling_damping_coef * std::sqrt(i_roll * kt * r_star * r_star), dt_w);
   return rolling_moment_with(c, r_star, kt, fn, c_r, w_rel, dt, mr_spring);

@@ -59,8 +59,9 @@ ContactCoefficients wall_coefficients(const Material& m) {
 double critical_step(double mass, double k) {
   // The springs' bound with the dashpots implicit on the split masses (contact_law.hpp,
   // docs/NUMERICS.md §1). Per mode, symplectic Euler with the dashpot as the factor
-  // a = 1 / (1 + c dt w) on the start-of-step velocity is stable for (w dt)^2 < 2 (1 + a),
-  // w = sqrt(k / m_eff); a lies in (0, 1] whatever the damping, so dt < sqrt(2) / w always holds.
+  // a ~ e^(-g) on the start-of-step velocity (implicit_dashpot) is stable for
+  // (w dt)^2 < 2 (1 + a), w = sqrt(k / m_eff); a lies in (0, 1) whatever the damping, so
+  // dt < sqrt(2) / w always holds.
   // Stiffest modes of the smallest disks (mass m) at stiffness k:
   //  - normal, a pair of smallest disks: m_eff = m / 2, sqrt(2) / w = sqrt(m / k);
   //  - tangential with rolling, same pair: 1/m_eff = 1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j = 6/m,

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "contact_law.hpp"
 #include "simd_dispatch.hpp"
 #include "world.hpp"
 #include "world_scratch.hpp"
@@ -83,9 +84,9 @@ template <bool Applied, bool Damped>
     theta[i] += wi * dt;
     // The next step's dashpot shares (contact_law.hpp, dashpot_side).
     contacts[i] = contacts_now[i];
-    const double share = std::max(1.0, contacts_now[i]);
-    dashpot_translation[i] = share * inv_mass[i];
-    dashpot_rotation[i] = 2.0 * share * inv_inertia[i];
+    const DashpotSide side = dashpot_side(contacts_now[i], inv_mass[i], inv_inertia[i]);
+    dashpot_translation[i] = side.translation;
+    dashpot_rotation[i] = side.rotation;
     const double v2 = vxi * vxi + vyi * vyi, ri = radius[i], s2 = wi * wi * ri * ri;
     kinetic += 0.5 * mi * (v2 + 0.5 * s2);  // I = m r^2 / 2
     // Surface speed of the spin counts too: a rotational blow-up shows there first.
