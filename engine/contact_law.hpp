@@ -89,10 +89,10 @@ inline DashpotWeights dashpot_weights(double dt, DashpotSide a, DashpotSide b) {
 }
 
 // A contact's normal and tangential dashpots as they act (implicit_dashpot) with one division
-// instead of two: the divider, shared with the square roots, bounds the contact pass (as
-// World::derive's per-entry constants note). Q >= 1, so the product stays far from overflow. (The
-// rolling one keeps its own division: sharing it would make rolling resistance at mu_r -> 0 differ
-// from rolling off in the last bit.)
+// instead of two. Q >= 1, so the product stays far from overflow. (The rolling one keeps its own
+// division: sharing it would make rolling resistance at mu_r -> 0 differ from rolling off in the
+// last bit; and a division fewer per contact measured no faster, docs/BENCHMARKS.md "End to
+// end".)
 struct Dashpots {
   double normal, tangential;
 };
