@@ -30,6 +30,9 @@ find_package(PkgConfig REQUIRED)
 # the OpenSSL/zlib/brotli macros the library was built with, and compiling without them gives a
 # Request/Response layout different from the library's.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The PostgreSQL store's client library (libpq-dev); through pkg-config, as CMake's FindPostgreSQL
+# also looks for the server's headers, which the client does not need.
+pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
 
 # Warnings and flags shared by every target of the project.
 add_library(shearbox_flags INTERFACE)

@@ -15,6 +15,7 @@
 
 #include "api/specimen_store.hpp"
 #include "server/migrations.hpp"
+#include "server/postgres.hpp"
 #include "server/service.hpp"
 
 namespace shearbox {
@@ -25,14 +26,16 @@ constexpr const char* kServeUsage =
     "usage: shearbox serve [options]\n"
     "\n"
     "Runs the HTTP service (GET /v1/openapi.json describes it; docs/SERVICE.md explains it) with\n"
-    "an embedded SQLite database until SIGTERM or SIGINT.\n"
+    "an embedded SQLite database (or PostgreSQL) until SIGTERM or SIGINT.\n"
     "Every option has an environment equivalent; the flag wins.\n"
     "\n"
     "  --host ADDR            SHEARBOX_HOST            listen address (default 127.0.0.1;\n"
     "                                                  0.0.0.0 for every interface)\n"
     "  --port N               SHEARBOX_PORT            TCP port (default 8080; 0: any free)\n"
-    "  --db FILE              SHEARBOX_DB              database file (default shearbox.db;\n"
-    "                                                  created and migrated; local disk only)\n"
+    "  --db FILE|URL          SHEARBOX_DB              SQLite database file (default\n"
+    "                                                  shearbox.db; created and migrated; local\n"
+    "                                                  disk only) or a postgresql:// URL\n"
+    "                                                  (migrated)\n"
     "  --workers N            SHEARBOX_WORKERS         most jobs run at once (default: cores)\n"
     "  --cores N              SHEARBOX_CORES           cores the running jobs share (default:\n"
     "                                                  all); a job takes one per engine thread,\n"
@@ -127,7 +130,7 @@ int serve_command(int argc, char** argv) {
     for (const auto& [flag, v] : values) {
       if (flag == "--host") cfg.host = v;
       if (flag == "--port") cfg.port = static_cast<int>(to_int(flag, v, 0, 65535));
-      if (flag == "--db") cfg.db_path = v;
+      if (flag == "--db") cfg.db = v;
       if (flag == "--workers") cfg.jobs.workers = static_cast<int>(to_int(flag, v, 1, 256));
       if (flag == "--cores") cfg.jobs.cores = static_cast<int>(to_int(flag, v, 1, 1024));
       if (flag == "--specimen-cache") cache_dir = v;
@@ -171,7 +174,9 @@ int serve_command(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   std::unique_ptr<DirectorySpecimenCache> cache;
-  if (cache_dir.empty()) cache_dir = cfg.db_path + ".specimens";
+  // Beside a SQLite file; a PostgreSQL node keeps its own in the current folder.
+  if (cache_dir.empty())
+    cache_dir = server::is_postgresql_url(cfg.db) ? "shearbox.specimens" : cfg.db + ".specimens";
   if (cache_dir != "off") {
     try {
       cache = std::make_unique<DirectorySpecimenCache>(cache_dir, cache_size);

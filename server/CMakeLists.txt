@@ -1,6 +1,8 @@
-# The HTTP service: routes, job queue and workers, SQLite storage with embedded migrations.
+# The HTTP service: routes, job queue and workers, SQLite and PostgreSQL storage with embedded
+# migrations (migrations/*.sql, and migrations/postgresql/*.sql where the dialects differ).
 set(_migrations_dir ${PROJECT_SOURCE_DIR}/migrations)
-file(GLOB _migration_files CONFIGURE_DEPENDS ${_migrations_dir}/[0-9][0-9][0-9]_*.sql)
+file(GLOB _migration_files CONFIGURE_DEPENDS ${_migrations_dir}/[0-9][0-9][0-9]_*.sql
+     ${_migrations_dir}/postgresql/[0-9][0-9][0-9]_*.sql)
 set(_embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_migrations.cpp)
 add_custom_command(
   OUTPUT ${_embedded}
@@ -23,14 +25,15 @@ add_custom_command(
   VERBATIM)
 
 add_library(shearbox_server STATIC
-  sqlite.cpp migrations.cpp store.cpp series_store.cpp timestamps.cpp job_id.cpp history_cursor.cpp
+  sqlite.cpp migrations.cpp store.cpp sqlite_store.cpp sqlite_series_store.cpp postgres.cpp
+  pg_migrations.cpp pg_store.cpp pg_series_store.cpp timestamps.cpp job_id.cpp history_cursor.cpp
   content_hash.cpp metrics.cpp job_manager.cpp run_eta.cpp documents.cpp series_document.cpp
   service.cpp request_guards.cpp http_errors.cpp route_dispatch.cpp route_table.cpp
   route_helpers.cpp job_routes.cpp result_routes.cpp service_routes.cpp series_routes.cpp
   export_routes.cpp plot_routes.cpp page_routes.cpp openapi.cpp ${_embedded} ${_embedded_pages})
 target_include_directories(shearbox_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shearbox_server
-  PUBLIC shearbox_api shearbox_plots PkgConfig::HTTPLIB SQLite::SQLite3 spdlog::spdlog Threads::Threads
+  PUBLIC shearbox_api shearbox_plots PkgConfig::HTTPLIB SQLite::SQLite3 PkgConfig::LIBPQ spdlog::spdlog Threads::Threads
   PRIVATE shearbox_flags)
 target_compile_definitions(shearbox_server PRIVATE SHEARBOX_VERSION="${PROJECT_VERSION}")
 shearbox_unity(shearbox_server)  # CMakeLists.txt says why

@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "server/http_errors.hpp"
+#include "server/postgres.hpp"
 #include "server/request_guards.hpp"
 #include "server/route_dispatch.hpp"
 #include "server/timestamps.hpp"
@@ -16,9 +17,11 @@ namespace shearbox::server {
 
 Service::Service(ServiceConfig config)
     : config_(std::move(config)), long_polls_(std::max(1, config_.http_threads / 2)) {
-  store_ = std::make_unique<Store>(config_.db_path, config_.db_readers, config_.busy_timeout_ms);
+  store_ = open_store(config_.db, config_.db_options);
   const auto [queued, recovered] = store_->recover(now_rfc3339());
-  spdlog::info("database path={} schema_version={} queued={} recovered_running={}", config_.db_path,
+  // A URL may carry a password: only a file path is logged.
+  spdlog::info("database kind={} path={} schema_version={} queued={} recovered_running={}",
+               store_->kind(), is_postgresql_url(config_.db) ? "-" : config_.db,
                store_->schema_version(), queued.size(), recovered);
   jobs_ = std::make_unique<JobManager>(*store_, metrics_, config_.jobs);
   pending_ = queued;

@@ -1,5 +1,6 @@
 // `shearbox serve`: the HTTP service (docs/SERVICE.md) on cpp-httplib, over the job store
-// (SQLite) and the job manager (queue + workers), answering the route table (route_table.hpp).
+// (SQLite or PostgreSQL, store.hpp) and the job manager (queue + workers), answering the route
+// table (route_table.hpp).
 #pragma once
 
 #include <memory>
@@ -21,15 +22,15 @@ namespace shearbox::server {
 struct ServiceConfig {
   std::string host = "127.0.0.1";
   int port = 8080;  // 0: any free port (tests)
-  std::string db_path = "shearbox.db";
+  // A SQLite file path, or a postgresql:// URL (open_store, store.hpp).
+  std::string db = "shearbox.db";
   ManagerConfig jobs;
   std::string token;      // non-empty: "Authorization: Bearer <token>" on every request
   int http_threads = 16;  // httplib pool; each keep-alive connection holds one
   std::size_t max_body_bytes = 64 * 1024;
   int max_wait_s = 60;    // ceiling of ?wait_s
   int retry_after_s = 5;  // Retry-After of a 429
-  int db_readers = 4;
-  int busy_timeout_ms = 5000;
+  StoreOptions db_options;
 };
 
 class Service {

@@ -33,12 +33,14 @@ void get_preset(const RouteContext&, const Request&, Response& res, const Params
 void get_health(const RouteContext& c, const Request&, Response& res, const Params&) {
   const bool db = c.store.ping();
   const bool workers = c.jobs.workers_alive() == c.jobs.workers();
-  send_json(res, db && workers ? 200 : 503,
-            {{"status", db && workers ? "ok" : "unavailable"},
-             {"database", {{"reachable", db}, {"schema_version", latest_schema_version()}}},
-             {"workers", {{"configured", c.jobs.workers()}, {"alive", c.jobs.workers_alive()}}},
-             {"running", c.jobs.running()},
-             {"queue", {{"depth", c.jobs.queue_depth()}, {"limit", c.jobs.queue_limit()}}}});
+  send_json(
+      res, db && workers ? 200 : 503,
+      {{"status", db && workers ? "ok" : "unavailable"},
+       {"database",
+        {{"kind", c.store.kind()}, {"reachable", db}, {"schema_version", latest_schema_version()}}},
+       {"workers", {{"configured", c.jobs.workers()}, {"alive", c.jobs.workers_alive()}}},
+       {"running", c.jobs.running()},
+       {"queue", {{"depth", c.jobs.queue_depth()}, {"limit", c.jobs.queue_limit()}}}});
 }
 
 void get_metrics(const RouteContext& c, const Request&, Response& res, const Params&) {
@@ -75,7 +77,7 @@ std::vector<Route> service_routes(const RouteContext& c) {
       {.method = "GET",
        .path = "/v1/health",
        .operation_id = "getHealth",
-       .summary = "Liveness and readiness: database reachable, workers alive, queue depth",
+       .summary = "Liveness and readiness: database kind and reachable, workers alive, queue depth",
        .responses = {200, 503},
        .handler = bind_handler(c, get_health)},
       {.method = "GET",

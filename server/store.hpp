@@ -1,21 +1,18 @@
-// Job storage on SQLite: one writer connection behind a mutex (every write is a short
-// BEGIN IMMEDIATE transaction) and a small pool of query_only reader connections, so status and
-// history reads never queue behind a write for long and never behind a simulation (workers
-// only touch the database for progress rows and the final result transaction).
+// The job store: the one interface that the job manager, the routes and the service use, with
+// two implementations, each with its SQL in its own files: SQLite (sqlite_store.*, the default,
+// an embedded file) and PostgreSQL (pg_store.*, many nodes on one database). open_store picks
+// one from --db.
 #pragma once
 
-#include <condition_variable>
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "engine/run_control.hpp"
-#include "server/sqlite.hpp"
 
 namespace shearbox::server {
 
@@ -64,72 +61,68 @@ struct HistoryQuery {
 
 class Store {
  public:
-  // Opens the file, applies the migrations (throws SchemaTooNew), opens `readers` readers.
-  Store(const std::string& path, int readers = 4, int busy_timeout_ms = 5000);
-  ~Store();
-  Store(const Store&) = delete;
-  Store& operator=(const Store&) = delete;
+  virtual ~Store() = default;
 
-  // --- writes (writer connection, one transaction each)
-  void insert(const JobRow& row);
+  // The database kind /v1/health names: "sqlite" or "postgresql".
+  virtual const char* kind() const = 0;
+
+  // --- writes (one transaction each)
+  virtual void insert(const JobRow& row) = 0;
   // queued -> running; sets started on the first attempt. False if the job is not queued.
-  bool mark_running(const std::string& id, const std::string& now);
-  void update_progress(const std::string& id, Stage stage, double fraction, double displacement_mm,
-                       std::optional<double> eta_s, const std::string& now);
+  virtual bool mark_running(const std::string& id, const std::string& now) = 0;
+  virtual void update_progress(const std::string& id, Stage stage, double fraction,
+                               double displacement_mm, std::optional<double> eta_s,
+                               const std::string& now) = 0;
   // running -> succeeded together with every result section, in one transaction; when the job
   // is the last of its series to succeed, the series' envelope is written in it too.
-  void finish_succeeded(const std::string& id, const std::string& summary_json,
-                        const std::vector<std::pair<std::string, std::string>>& sections,
-                        const std::string& now);
-  void finish_failed(const std::string& id, const std::string& error_json, const std::string& now);
+  virtual void finish_succeeded(const std::string& id, const std::string& summary_json,
+                                const std::vector<std::pair<std::string, std::string>>& sections,
+                                const std::string& now) = 0;
+  virtual void finish_failed(const std::string& id, const std::string& error_json,
+                             const std::string& now) = 0;
   // queued/running -> cancelled. False if the job had already finished (or does not exist).
-  bool mark_cancelled(const std::string& id, const std::string& now);
+  virtual bool mark_cancelled(const std::string& id, const std::string& now) = 0;
   // running -> queued with attempt + 1 (graceful shutdown with the requeue policy).
-  void requeue(const std::string& id, const std::string& now);
+  virtual void requeue(const std::string& id, const std::string& now) = 0;
   // Start-up recovery: every job left running goes back to queued with attempt + 1. Returns the
   // ids of all queued jobs, oldest first, and how many were recovered from running.
-  std::pair<std::vector<std::string>, int> recover(const std::string& now);
+  virtual std::pair<std::vector<std::string>, int> recover(const std::string& now) = 0;
   enum class DeleteResult { deleted, not_found, not_finished, in_series };
   // A job of a series is deleted with its series only (in_series).
-  DeleteResult remove(const std::string& id);
+  virtual DeleteResult remove(const std::string& id) = 0;
 
-  // --- series (server/series_store.cpp)
+  // --- series
   // The series row and its jobs, in one transaction: all or none.
-  void insert_series(const SeriesRow& series, const std::vector<JobRow>& jobs);
+  virtual void insert_series(const SeriesRow& series, const std::vector<JobRow>& jobs) = 0;
   // The series with its jobs and results, once none of its jobs is queued or running.
-  DeleteResult remove_series(const std::string& id);
-  std::optional<SeriesRow> get_series(const std::string& id);
-  std::optional<SeriesRow> find_series_by_idempotency_key(const std::string& key);
+  virtual DeleteResult remove_series(const std::string& id) = 0;
+  virtual std::optional<SeriesRow> get_series(const std::string& id) = 0;
+  virtual std::optional<SeriesRow> find_series_by_idempotency_key(const std::string& key) = 0;
   // The jobs of a series in insertion order (ascending normal stress).
-  std::vector<JobRow> series_jobs(const std::string& series_id);
+  virtual std::vector<JobRow> series_jobs(const std::string& series_id) = 0;
   // Newest first, at most query.limit + 1 rows, as history().
-  std::vector<SeriesRow> series_history(const HistoryQuery& query);
+  virtual std::vector<SeriesRow> series_history(const HistoryQuery& query) = 0;
 
-  // --- reads (reader pool)
-  std::optional<JobRow> get(const std::string& id);
-  std::optional<JobRow> find_by_idempotency_key(const std::string& key);
+  // --- reads
+  virtual std::optional<JobRow> get(const std::string& id) = 0;
+  virtual std::optional<JobRow> find_by_idempotency_key(const std::string& key) = 0;
   // Newest first, at most query.limit + 1 rows (the extra row tells that there is a next page).
-  std::vector<JobRow> history(const HistoryQuery& query);
-  std::optional<std::string> result(const std::string& id, const std::string& section);
-  std::map<std::string, std::int64_t> counts_by_status();
-  bool ping();
+  virtual std::vector<JobRow> history(const HistoryQuery& query) = 0;
+  virtual std::optional<std::string> result(const std::string& id, const std::string& section) = 0;
+  virtual std::map<std::string, std::int64_t> counts_by_status() = 0;
+  virtual bool ping() = 0;
 
-  // For tests and the migration check: the schema version of the file.
-  std::int64_t schema_version();
-
- private:
-  class Lease;
-  Lease lease();
-  // In finish_succeeded's transaction: the envelope of the job's series once all its jobs have
-  // succeeded (series_store.cpp).
-  void store_envelope_if_complete(const std::string& job_id);
-
-  std::mutex write_mutex_;
-  std::unique_ptr<Connection> writer_;
-  std::mutex pool_mutex_;
-  std::condition_variable pool_cv_;
-  std::vector<std::unique_ptr<Connection>> readers_;
-  std::vector<Connection*> free_;
+  // The schema version of the database (the migration check, tests, the start-up log).
+  virtual std::int64_t schema_version() = 0;
 };
+
+struct StoreOptions {
+  int connections = 4;         // SQLite: query_only readers beside the writer; PostgreSQL: the pool
+  int busy_timeout_ms = 5000;  // SQLite only: how long a write waits for the file's lock
+};
+
+// A postgresql:// (or postgres://) URL opens the PostgreSQL store, anything else is a SQLite
+// file path. Either is migrated before it is returned (throws SchemaTooNew for a newer one).
+std::unique_ptr<Store> open_store(const std::string& db, const StoreOptions& options = {});
 
 }  // namespace shearbox::server

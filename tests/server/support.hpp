@@ -120,7 +120,7 @@ class TestServer {
     spdlog::set_level(spdlog::level::warn);
     cfg.host = "127.0.0.1";
     cfg.port = 0;
-    cfg.db_path = db;
+    cfg.db = db;
     cfg.jobs.progress_interval_s = 0.05;
     service_ = std::make_unique<server::Service>(std::move(cfg));
     port_ = service_->start_in_background();

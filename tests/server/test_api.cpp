@@ -4,6 +4,7 @@
 #include <set>
 
 #include "server/sqlite.hpp"
+#include "server/sqlite_store.hpp"
 #include "support.hpp"
 
 using namespace shearbox;
@@ -44,7 +45,7 @@ TEST_CASE("submit answers 201 with Location and a queued status document stored 
   CHECK(doc["request"]["test"]["max_displacement_mm"] == 0.3);
   CHECK(doc["links"]["self"] == r->get_header_value("Location"));
   // In the database before the answer: a second connection sees it at once.
-  server::Store other(dir.file("jobs.db"), 1);
+  server::SqliteStore other(dir.file("jobs.db"), 1);
   const auto row = other.get(doc["id"].get<std::string>());
   REQUIRE(row);
   CHECK(row->request_json == doc["request"].dump());
@@ -638,7 +639,7 @@ TEST_CASE("restart: finished jobs stay, running ones run again with attempt 2, q
     srv.stop();  // graceful, default policy: the running job goes back to the queue
   }
   {
-    server::Store store(dir.file("jobs.db"), 1);
+    server::SqliteStore store(dir.file("jobs.db"), 1);
     CHECK(store.get(interrupted)->status == "queued");
     CHECK(store.get(interrupted)->attempt == 2);
     CHECK(store.get(waiting)->attempt == 1);
@@ -674,7 +675,7 @@ TEST_CASE("the finish policy lets a running job finish on shutdown") {
     srv.stop();
     release.join();
   }
-  server::Store store(dir.file("jobs.db"), 1);
+  server::SqliteStore store(dir.file("jobs.db"), 1);
   CHECK(store.get(id)->status == "succeeded");
   CHECK(store.result(id, "curves_csv").has_value());
 }

@@ -7,7 +7,7 @@
 #include "server/job_id.hpp"
 #include "server/migrations.hpp"
 #include "server/sqlite.hpp"
-#include "server/store.hpp"
+#include "server/sqlite_store.hpp"
 #include "server/timestamps.hpp"
 #include "support.hpp"
 
@@ -56,7 +56,7 @@ TEST_CASE("an empty database migrates to the latest version") {
     CHECK(has_object(db, "index", "jobs_status_seq"));
     CHECK(migrate(db) == 0);  // idempotent
   }
-  Store store(dir.file("a.db"), 1);
+  SqliteStore store(dir.file("a.db"), 1);
   CHECK(store.schema_version() == latest_schema_version());
 }
 
@@ -70,7 +70,7 @@ TEST_CASE("a database at every earlier version migrates to the latest, keeping i
       CHECK(db.user_version() == from);
       if (from >= 1) insert_job(db, "00000000000000aa");
     }
-    Store store(dir.file("v.db"), 1);  // the service's start-up path
+    SqliteStore store(dir.file("v.db"), 1);  // the service's start-up path
     CHECK(store.schema_version() == latest_schema_version());
     if (from >= 1) {
       const auto row = store.get("00000000000000aa");
@@ -90,7 +90,7 @@ TEST_CASE("a database newer than the binary is refused and left unchanged") {
     migrate(db);
     db.exec(("PRAGMA user_version = " + std::to_string(latest_schema_version() + 1)).c_str());
   }
-  CHECK_THROWS_AS(Store(dir.file("n.db"), 1), SchemaTooNew);
+  CHECK_THROWS_AS(SqliteStore(dir.file("n.db"), 1), SchemaTooNew);
   Connection db(dir.file("n.db"), true, 1000);
   CHECK(db.user_version() == latest_schema_version() + 1);
 }
@@ -125,7 +125,7 @@ TEST_CASE("a failed transaction changes nothing") {
 
 TEST_CASE("the store opens WAL with synchronous FULL") {
   TempDir dir;
-  Store store(dir.file("w.db"), 1);
+  SqliteStore store(dir.file("w.db"), 1);
   Connection db(dir.file("w.db"), true, 1000);
   Statement s = db.prepare("PRAGMA journal_mode");
   s.step();

@@ -1,41 +1,14 @@
-// The store's series functions (store.hpp, "series"): the series table of
+// The SQLite store's series functions (store.hpp, "series"): the series table of
 // migrations/004_series.sql, its status view, and the envelope written with the last job.
-#include <spdlog/spdlog.h>
-
-#include <algorithm>
-
-#include "api/series_envelope.hpp"
-#include "server/store.hpp"
+#include "server/sqlite_store.hpp"
 #include "server/store_rows.hpp"
 
 namespace shearbox::server {
 
-using json = nlohmann::json;
+using detail::kSeriesSelect;
+using detail::read_series_row;
 
-namespace {
-
-constexpr const char* kSeriesSelect =
-    "SELECT s.seq, s.id, s.preset, s.label, s.request_json, s.idempotency_key, s.body_hash, "
-    "s.created, s.envelope_json, v.status FROM series s JOIN series_status v ON v.id = s.id ";
-
-SeriesRow read_series(const Statement& s) {
-  SeriesRow r;
-  r.seq = s.integer(0);
-  r.id = s.text(1);
-  r.preset = s.text_or_null(2);
-  r.label = s.text(3);
-  r.request_json = s.text(4);
-  r.idempotency_key = s.text_or_null(5);
-  r.body_hash = s.text_or_null(6);
-  r.created = s.text(7);
-  r.envelope_json = s.text_or_null(8);
-  r.status = s.text(9);
-  return r;
-}
-
-}  // namespace
-
-void Store::insert_series(const SeriesRow& r, const std::vector<JobRow>& jobs) {
+void SqliteStore::insert_series(const SeriesRow& r, const std::vector<JobRow>& jobs) {
   std::lock_guard lock(write_mutex_);
   Transaction tx(*writer_);
   writer_
@@ -50,11 +23,11 @@ void Store::insert_series(const SeriesRow& r, const std::vector<JobRow>& jobs) {
       .bind(6, r.body_hash)
       .bind(7, r.created)
       .run();
-  for (const JobRow& j : jobs) detail::insert_job(*writer_, j);
+  for (const JobRow& j : jobs) detail::insert_sqlite_job(*writer_, j);
   tx.commit();
 }
 
-Store::DeleteResult Store::remove_series(const std::string& id) {
+Store::DeleteResult SqliteStore::remove_series(const std::string& id) {
   std::lock_guard lock(write_mutex_);
   Transaction tx(*writer_);
   {
@@ -77,23 +50,23 @@ Store::DeleteResult Store::remove_series(const std::string& id) {
   return DeleteResult::deleted;
 }
 
-std::optional<SeriesRow> Store::get_series(const std::string& id) {
+std::optional<SeriesRow> SqliteStore::get_series(const std::string& id) {
   Lease c = lease();
   Statement s = c->prepare(std::string(kSeriesSelect) + "WHERE s.id = ?1");
   s.bind(1, id);
   if (!s.step()) return std::nullopt;
-  return read_series(s);
+  return read_series_row(s);
 }
 
-std::optional<SeriesRow> Store::find_series_by_idempotency_key(const std::string& key) {
+std::optional<SeriesRow> SqliteStore::find_series_by_idempotency_key(const std::string& key) {
   Lease c = lease();
   Statement s = c->prepare(std::string(kSeriesSelect) + "WHERE s.idempotency_key = ?1");
   s.bind(1, key);
   if (!s.step()) return std::nullopt;
-  return read_series(s);
+  return read_series_row(s);
 }
 
-std::vector<JobRow> Store::series_jobs(const std::string& series_id) {
+std::vector<JobRow> SqliteStore::series_jobs(const std::string& series_id) {
   Lease c = lease();
   Statement s = c->prepare(detail::select_jobs("WHERE series_id = ?1 ORDER BY seq"));
   s.bind(1, series_id);
@@ -102,7 +75,7 @@ std::vector<JobRow> Store::series_jobs(const std::string& series_id) {
   return rows;
 }
 
-std::vector<SeriesRow> Store::series_history(const HistoryQuery& q) {
+std::vector<SeriesRow> SqliteStore::series_history(const HistoryQuery& q) {
   Lease c = lease();
   Statement s = c->prepare(std::string(kSeriesSelect) +
                            "WHERE (?1 IS NULL OR v.status = ?1) AND (?2 IS NULL OR s.preset = ?2) "
@@ -117,11 +90,11 @@ std::vector<SeriesRow> Store::series_history(const HistoryQuery& q) {
       .bind(6, q.before_seq)
       .bind(7, static_cast<std::int64_t>(q.limit) + 1);
   std::vector<SeriesRow> rows;
-  while (s.step()) rows.push_back(read_series(s));
+  while (s.step()) rows.push_back(read_series_row(s));
   return rows;
 }
 
-void Store::store_envelope_if_complete(const std::string& job_id) {
+void SqliteStore::store_envelope_if_complete(const std::string& job_id) {
   std::optional<std::string> series;
   {
     Statement s = writer_->prepare("SELECT series_id FROM jobs WHERE id = ?1");
@@ -129,41 +102,20 @@ void Store::store_envelope_if_complete(const std::string& job_id) {
     if (s.step()) series = s.text_or_null(0);
   }
   if (!series) return;
-  std::vector<SeriesMember> members;
+  std::vector<detail::SeriesJobResult> jobs;
   {
     Statement s = writer_->prepare(
         "SELECT j.id, j.status, j.request_json, r.content FROM jobs j LEFT JOIN results r "
         "ON r.job_id = j.id AND r.section = 'parameters' WHERE j.series_id = ?1 ORDER BY j.seq");
     s.bind(1, *series);
-    while (s.step()) {
-      if (s.text(1) != "succeeded") return;  // not the last one yet
-      const json request = json::parse(s.text(2));
-      members.push_back({s.text(0), request.at("test").at("normal_stress_kPa").get<double>(),
-                         json::parse(s.text_or_null(3).value_or("null"))});
-    }
+    while (s.step()) jobs.push_back({s.text(0), s.text(1), s.text(2), s.text_or_null(3)});
   }
-  std::sort(members.begin(), members.end(), [](const SeriesMember& a, const SeriesMember& b) {
-    return a.normal_stress_kPa < b.normal_stress_kPa;
-  });
-  json envelope;
-  try {
-    envelope = envelope_document(members);
-  } catch (const std::exception& e) {
-    // Cannot happen for a series the API accepted (3+ distinct stresses, each job a peak); if
-    // it does, the series says why instead of undoing the job's results.
-    envelope = {{"error", e.what()}};
-    spdlog::error("series series_id={} envelope_error=\"{}\"", *series, e.what());
-  }
+  const std::optional<std::string> envelope = detail::envelope_if_complete(*series, jobs);
+  if (!envelope) return;
   writer_->prepare("UPDATE series SET envelope_json = ?2 WHERE id = ?1")
       .bind(1, *series)
-      .bind(2, envelope.dump())
+      .bind(2, *envelope)
       .run();
-  if (envelope.contains("peak"))
-    spdlog::info(
-        "series series_id={} transition=succeeded peak_phi_deg={:.2f} "
-        "peak_cohesion_kPa={:.2f}",
-        *series, envelope["peak"]["phi_deg"].get<double>(),
-        envelope["peak"]["cohesion_kPa"].get<double>());
 }
 
 }  // namespace shearbox::server

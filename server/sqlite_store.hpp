@@ -1,0 +1,89 @@
+// The job store on SQLite: one writer connection behind a mutex (every write is a short
+// BEGIN IMMEDIATE transaction) and a small pool of query_only reader connections, so status and
+// history reads never queue behind a write for long and never behind a simulation (workers
+// only touch the database for progress rows and the final result transaction). Its SQL is in
+// sqlite_store.cpp and sqlite_series_store.cpp.
+#pragma once
+
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+
+#include "server/sqlite.hpp"
+#include "server/store.hpp"
+
+namespace shearbox::server {
+
+class SqliteStore final : public Store {
+ public:
+  // Opens the file, applies the migrations (throws SchemaTooNew), opens `readers` readers.
+  explicit SqliteStore(const std::string& path, int readers = 4, int busy_timeout_ms = 5000);
+  ~SqliteStore() override;
+  SqliteStore(const SqliteStore&) = delete;
+  SqliteStore& operator=(const SqliteStore&) = delete;
+
+  const char* kind() const override { return "sqlite"; }
+
+  void insert(const JobRow& row) override;
+  bool mark_running(const std::string& id, const std::string& now) override;
+  void update_progress(const std::string& id, Stage stage, double fraction, double displacement_mm,
+                       std::optional<double> eta_s, const std::string& now) override;
+  void finish_succeeded(const std::string& id, const std::string& summary_json,
+                        const std::vector<std::pair<std::string, std::string>>& sections,
+                        const std::string& now) override;
+  void finish_failed(const std::string& id, const std::string& error_json,
+                     const std::string& now) override;
+  bool mark_cancelled(const std::string& id, const std::string& now) override;
+  void requeue(const std::string& id, const std::string& now) override;
+  std::pair<std::vector<std::string>, int> recover(const std::string& now) override;
+  DeleteResult remove(const std::string& id) override;
+
+  void insert_series(const SeriesRow& series, const std::vector<JobRow>& jobs) override;
+  DeleteResult remove_series(const std::string& id) override;
+  std::optional<SeriesRow> get_series(const std::string& id) override;
+  std::optional<SeriesRow> find_series_by_idempotency_key(const std::string& key) override;
+  std::vector<JobRow> series_jobs(const std::string& series_id) override;
+  std::vector<SeriesRow> series_history(const HistoryQuery& query) override;
+
+  std::optional<JobRow> get(const std::string& id) override;
+  std::optional<JobRow> find_by_idempotency_key(const std::string& key) override;
+  std::vector<JobRow> history(const HistoryQuery& query) override;
+  std::optional<std::string> result(const std::string& id, const std::string& section) override;
+  std::map<std::string, std::int64_t> counts_by_status() override;
+  bool ping() override;
+  std::int64_t schema_version() override;
+
+ private:
+  // A reader connection borrowed from the pool for the length of one query function.
+  class Lease {
+   public:
+    Lease(SqliteStore& s, Connection* c) : s_(s), c_(c) {}
+    ~Lease();
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    Connection& operator*() { return *c_; }
+    Connection* operator->() { return c_; }
+
+   private:
+    SqliteStore& s_;
+    Connection* c_;
+  };
+  Lease lease();
+  // In finish_succeeded's transaction: the envelope of the job's series once all its jobs have
+  // succeeded (sqlite_series_store.cpp).
+  void store_envelope_if_complete(const std::string& job_id);
+
+  std::mutex write_mutex_;
+  std::unique_ptr<Connection> writer_;
+  std::mutex pool_mutex_;
+  std::condition_variable pool_cv_;
+  std::vector<std::unique_ptr<Connection>> readers_;
+  std::vector<Connection*> free_;
+};
+
+namespace detail {
+// The INSERT of a new job, in the caller's transaction (a job alone, or a series' jobs).
+void insert_sqlite_job(Connection& db, const JobRow& row);
+}  // namespace detail
+
+}  // namespace shearbox::server
