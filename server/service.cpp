@@ -20,8 +20,8 @@ Service::Service(ServiceConfig config)
   store_ = open_store(config_.db, config_.db_options);
   const auto [queued, recovered] = store_->recover(now_rfc3339());
   // A URL may carry a password: only a file path is logged.
-  spdlog::info("database kind={} path={} schema_version={} queued={} recovered_running={}",
-               store_->kind(), is_postgresql_url(config_.db) ? "-" : config_.db,
+  spdlog::info("database path={} kind={} schema_version={} queued={} recovered_running={}",
+               is_postgresql_url(config_.db) ? "-" : config_.db, store_->kind(),
                store_->schema_version(), queued.size(), recovered);
   jobs_ = std::make_unique<JobManager>(*store_, metrics_, config_.jobs);
   pending_ = queued;

@@ -71,6 +71,24 @@ shearbox_test(server_tests server/test_api.cpp server/test_storage.cpp server/te
              server/test_run_eta.cpp server/test_series.cpp server/test_pages.cpp)
 target_link_libraries(server_tests PRIVATE shearbox_server)
 shearbox_unity(server_tests)  # its three files each include httplib, json, spdlog and doctest
+# The storage suite (server/test_store.cpp), one suite on both back ends: its "store: ..." cases on
+# SQLite files, and every case on a throw-away PostgreSQL cluster (scripts/pg-test-cluster,
+# started and stopped by the fixture `postgresql` below), each case in a database of its own.
+add_executable(store_tests server/test_store.cpp)
+target_link_libraries(store_tests PRIVATE shearbox_server shearbox_api shearbox_flags
+                                          shearbox_doctest_main)
+target_include_directories(store_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+doctest_discover_tests(store_tests TEST_PREFIX "sqlite/" TEST_SPEC "store: *")
+set(_pg_state ${CMAKE_CURRENT_BINARY_DIR}/pg-test)
+doctest_discover_tests(store_tests TEST_PREFIX "postgresql/"
+  PROPERTIES FIXTURES_REQUIRED postgresql TIMEOUT 120
+             ENVIRONMENT SHEARBOX_TEST_PG_URL_FILE=${_pg_state}/url)
+add_test(NAME postgresql_cluster_start
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/pg-test-cluster start ${_pg_state})
+add_test(NAME postgresql_cluster_stop
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/pg-test-cluster stop ${_pg_state})
+set_tests_properties(postgresql_cluster_start PROPERTIES FIXTURES_SETUP postgresql TIMEOUT 120)
+set_tests_properties(postgresql_cluster_stop PROPERTIES FIXTURES_CLEANUP postgresql TIMEOUT 60)
 add_executable(server_engine_tests server/test_engine_jobs.cpp)
 target_link_libraries(server_engine_tests PRIVATE shearbox_server shearbox_api shearbox_flags
                                                   shearbox_doctest_main)
