@@ -99,10 +99,20 @@ set_tests_properties(server_engine_tests PROPERTIES TIMEOUT 900)
 add_test(NAME server_kill_restart
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/kill_restart.sh $<TARGET_FILE:shearbox>)
 set_tests_properties(server_kill_restart PROPERTIES TIMEOUT 900)
+# The same on PostgreSQL (a database of its own on the fixture's cluster; server_lib.sh).
+add_test(NAME postgresql/server_kill_restart
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/kill_restart.sh $<TARGET_FILE:shearbox>)
+set_tests_properties(postgresql/server_kill_restart PROPERTIES TIMEOUT 900
+  FIXTURES_REQUIRED postgresql ENVIRONMENT SHEARBOX_TEST_PG_URL_FILE=${_pg_state}/url)
 # Twenty SIGKILLs at random points (queued, running, writing results): nothing lost or partial.
 add_test(NAME server_crash_rounds
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/crash_rounds.sh $<TARGET_FILE:shearbox> 20)
 set_tests_properties(server_crash_rounds PROPERTIES TIMEOUT 1200)
+# Ten of them on PostgreSQL.
+add_test(NAME postgresql/server_crash_rounds
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/crash_rounds.sh $<TARGET_FILE:shearbox> 10)
+set_tests_properties(postgresql/server_crash_rounds PROPERTIES TIMEOUT 1200
+  FIXTURES_REQUIRED postgresql ENVIRONMENT SHEARBOX_TEST_PG_URL_FILE=${_pg_state}/url)
 # A series by `shearbox series` and by the server: the same envelope to the last digit.
 add_test(NAME series_cli_and_server
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/series_cli.sh $<TARGET_FILE:shearbox>)

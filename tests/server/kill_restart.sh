@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Crash recovery of the built server as a process: start `shearbox serve` on a free loopback
-# port with a temporary database, finish one job, submit a second, SIGKILL the server while the
+# port with a temporary database (SQLite, or PostgreSQL: server_lib.sh), finish one job, submit a second, SIGKILL the server while the
 # second runs, start it again on the same file and check that the first job and its results are
 # intact and the second runs to success with attempt 2. Talks HTTP through bash's /dev/tcp (no
 # curl needed). Only the processes this script started are signalled, by pid; every wait has a
@@ -13,6 +13,8 @@ source "$(dirname "$0")/server_lib.sh"
 spec='{"preset":"D","specimen":{"box_length_mm":22,"box_height_mm":14},"test":{"max_displacement_mm":0.3}}'
 
 start_server "$tmp/log1"
+http GET /v1/health
+[ "$(field kind)" = "$db_kind" ] || fail "/v1/health names the database $(field kind), not $db_kind"
 http POST /v1/jobs "$spec"
 [ "$HTTP_STATUS" = 201 ] || fail "submit answered $HTTP_STATUS"
 first=$(field id)
@@ -30,8 +32,8 @@ wait "$pid" 2>/dev/null || true
 pid=""
 
 start_server "$tmp/log2"
-grep -q "database path=$tmp/jobs.db .*recovered_running=1" "$tmp/log2" ||
-  fail "the restart did not recover the running job from the same file"
+grep -q "database path=$logged_db .*recovered_running=1" "$tmp/log2" ||
+  fail "the restart did not recover the running job from the same database"
 http GET "/v1/jobs/$first"
 [ "$(field status)" = succeeded ] || fail "the finished job changed: $(cat "$tmp/body")"
 http GET "/v1/jobs/$first/curves?format=csv"

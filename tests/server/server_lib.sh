@@ -1,15 +1,36 @@
 #!/usr/bin/env bash
 # Shared by the process-level server checks (kill_restart.sh, crash_rounds.sh): start the built
-# `shearbox serve` on a free loopback port with the database $tmp/jobs.db, talk HTTP through
-# bash's /dev/tcp, wait with deadlines. The caller sets `bin` and sources this file. Only the
-# server this script started is signalled, by pid.
+# `shearbox serve` on a free loopback port with the database $db, talk HTTP through bash's
+# /dev/tcp, wait with deadlines. The caller sets `bin` and sources this file. Only the server
+# this script started is signalled, by pid.
+#
+# $db is the SQLite file $tmp/jobs.db, or, when SHEARBOX_TEST_PG_URL_FILE names the url file of
+# the tests' PostgreSQL cluster (scripts/pg-test-cluster), a database of its own created there
+# (psql) and dropped at the end. $logged_db is how the server's start-up line names it, $db_kind
+# how /v1/health does.
 tmp=$(mktemp -d)
 pid=""
+db="$tmp/jobs.db"
+logged_db=$db
+db_kind=sqlite  # what /v1/health names
+pg_admin=""
+pg_name=""
 cleanup() {
   if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null; then kill -KILL "$pid" 2>/dev/null || true; fi
+  if [ -n "$pg_name" ]; then
+    psql -X -q "$pg_admin" -c "DROP DATABASE IF EXISTS $pg_name WITH (FORCE)" >/dev/null 2>&1 || true
+  fi
   rm -rf "$tmp"
 }
 trap cleanup EXIT
+if [ -n "${SHEARBOX_TEST_PG_URL_FILE:-}" ]; then
+  pg_admin=$(cat "$SHEARBOX_TEST_PG_URL_FILE") || { echo "FAIL: no $SHEARBOX_TEST_PG_URL_FILE" >&2; exit 1; }
+  pg_name="shearbox_test_$$_$RANDOM"
+  psql -X -q "$pg_admin" -c "CREATE DATABASE $pg_name" >/dev/null
+  db="${pg_admin%/*}/$pg_name"
+  logged_db=-  # a URL is never logged (it may hold a password)
+  db_kind=postgresql
+fi
 fail() {
   echo "FAIL: $*" >&2
   for f in "$tmp"/log*; do echo "--- $f" >&2; tail -n 30 "$f" >&2 || true; done
@@ -18,7 +39,7 @@ fail() {
 
 port=""
 start_server() {  # $1: log file. The database path comes from the environment, the rest from flags.
-  SHEARBOX_DB="$tmp/jobs.db" "$bin" serve --host 127.0.0.1 --port 0 --workers 1 >"$1" 2>&1 &
+  SHEARBOX_DB="$db" "$bin" serve --host 127.0.0.1 --port 0 --workers 1 >"$1" 2>&1 &
   pid=$!
   port=""
   for _ in $(seq 1 200); do

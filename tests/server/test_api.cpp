@@ -361,6 +361,8 @@ TEST_CASE("status, history and health answer while every worker is busy") {
   CHECK(has_status(c, queued, "queued"));
   const json health = body_of(c.Get("/v1/health"));
   CHECK(health["status"] == "ok");
+  CHECK(health["database"]["kind"] == "sqlite");
+  CHECK(health["database"]["reachable"] == true);
   CHECK(health["running"] == 2);
   CHECK(health["workers"]["alive"] == 2);
   CHECK(c.Get("/metrics")->status == 200);
