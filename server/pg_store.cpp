@@ -1,6 +1,8 @@
 #include "server/pg_store.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 
 #include "server/migrations.hpp"
 #include "server/store_rows.hpp"
@@ -11,7 +13,31 @@ using detail::insert_pg_job;
 using detail::pg_job_rows;
 using detail::select_jobs;
 
-PgStore::PgStore(const std::string& url, int connections) {
+namespace {
+
+// The node lock's key: "shearbox" in ASCII as the migration lock's, with its last bit set.
+constexpr const char* kNodeLockKey = "8316008181144907641";
+
+// Takes the session advisory lock of a node on `c`, trying every 100 ms for `wait_ms`.
+void take_node_lock(PgConnection& c, int wait_ms) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
+  for (;;) {
+    const PgResult r = c.run("SELECT pg_try_advisory_lock($1::bigint)", std::string(kNodeLockKey));
+    if (r.text(0, 0) == "t") return;
+    if (std::chrono::steady_clock::now() >= deadline)
+      throw DatabaseInUse(
+          "another shearbox serve uses this PostgreSQL database (waited " +
+          std::to_string(wait_ms) +
+          " ms for its node lock); one node per database until many-node claims (issue 28)");
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
+}  // namespace
+
+PgStore::PgStore(const std::string& url, int connections, int node_lock_wait_ms) {
+  node_lock_ = std::make_unique<PgConnection>(url);
+  take_node_lock(*node_lock_, node_lock_wait_ms);
   for (int k = 0; k < std::max(1, connections); ++k) {
     connections_.push_back(std::make_unique<PgConnection>(url));
     free_.push_back(connections_.back().get());

@@ -3,22 +3,36 @@
 // (a deletion checks and deletes under FOR UPDATE, the last job of a series writes the envelope
 // under its series' row lock). Its SQL is in pg_store.cpp and pg_series_store.cpp; the
 // migrations run under an advisory lock (pg_migrations.cpp).
+//
+// One node per database, as with SQLite's one server per file: start-up recovery takes every
+// running job as interrupted, so a second node would re-run the first one's jobs. A store holds
+// a session advisory lock (the node lock) on a connection of its own for its lifetime; a second
+// store on the same database is refused (DatabaseInUse). A node that dies loses the lock with its
+// connection. Many nodes on one database need the claims and leases of issue 28, phase 2.
 #pragma once
 
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 
 #include "server/postgres.hpp"
 #include "server/store.hpp"
 
 namespace shearbox::server {
 
+// Another node holds the database's node lock.
+class DatabaseInUse : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class PgStore final : public Store {
  public:
-  // Connects `connections` times to the postgresql:// URL and migrates (throws PgError when the
-  // server cannot be reached, SchemaTooNew for a newer schema).
-  explicit PgStore(const std::string& url, int connections = 4);
+  // Connects `connections` times to the postgresql:// URL, takes the node lock, waiting up to
+  // `node_lock_wait_ms` for it, and migrates (throws PgError when the server cannot be reached,
+  // DatabaseInUse when another node holds the lock, SchemaTooNew for a newer schema).
+  explicit PgStore(const std::string& url, int connections = 4, int node_lock_wait_ms = 10000);
   ~PgStore() override = default;
   PgStore(const PgStore&) = delete;
   PgStore& operator=(const PgStore&) = delete;
@@ -74,6 +88,7 @@ class PgStore final : public Store {
   // In finish_succeeded's transaction, under the series' row lock (pg_series_store.cpp).
   static void store_envelope_if_complete(PgConnection& db, const std::string& series_id);
 
+  std::unique_ptr<PgConnection> node_lock_;  // holds the node lock; no query runs on it
   std::mutex pool_mutex_;
   std::condition_variable pool_cv_;
   std::vector<std::unique_ptr<PgConnection>> connections_;

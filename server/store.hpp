@@ -119,6 +119,9 @@ class Store {
 struct StoreOptions {
   int connections = 4;         // SQLite: query_only readers beside the writer; PostgreSQL: the pool
   int busy_timeout_ms = 5000;  // SQLite only: how long a write waits for the file's lock
+  // PostgreSQL only: how long a start waits for the node lock of a node that just died (its
+  // server notices the closed connection within moments) before refusing with DatabaseInUse.
+  int node_lock_wait_ms = 10000;
 };
 
 // A postgresql:// (or postgres://) URL opens the PostgreSQL store, anything else is a SQLite

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/migrations.hpp"
+#include "server/pg_store.hpp"
 #include "server/postgres.hpp"
 #include "store_backend.hpp"
 
@@ -424,6 +425,17 @@ TEST_CASE("postgresql: a database newer than the binary is refused and left unch
   PgConnection c(db.db());
   CHECK(PgRow(c.query("SELECT version FROM schema_version"), 0).integer(0) ==
         latest_schema_version() + 1);
+}
+
+TEST_CASE("postgresql: a second node on the database is refused while the first holds it") {
+  TestDatabase db;
+  REQUIRE(db.postgresql());
+  auto first = db.open();
+  CHECK_THROWS_AS(open_store(db.db(), {.connections = 1, .node_lock_wait_ms = 300}), DatabaseInUse);
+  first->insert(job(1));  // the first one is unharmed
+  first.reset();          // stopped (or died): its lock goes with its connection
+  const auto second = open_store(db.db(), {.connections = 1, .node_lock_wait_ms = 300});
+  CHECK(second->get(hex_id(1)).has_value());
 }
 
 TEST_CASE("postgresql: an unreachable server is a PgError naming the connection, not a hang") {
