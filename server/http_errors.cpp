@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include "server/documents.hpp"
+#include "server/postgres.hpp"
 #include "server/route_dispatch.hpp"
 #include "server/service.hpp"
 #include "server/sqlite.hpp"
@@ -63,6 +64,9 @@ void answer_exception(const httplib::Request& req, httplib::Response& res, std::
   } catch (const SqliteError& e) {
     what = e.what();
     busy = (e.code() & 0xff) == 5 || (e.code() & 0xff) == 6;  // SQLITE_BUSY / LOCKED
+  } catch (const PgError& e) {
+    what = e.what();
+    busy = e.transient();
   } catch (const std::exception& e) {
     what = e.what();
   } catch (...) {
@@ -72,7 +76,7 @@ void answer_exception(const httplib::Request& req, httplib::Response& res, std::
   if (busy) {
     res.set_header("Retry-After", "1");
     send_problem(res, 503, "/problems/busy", "Database busy",
-                 "the database was locked for too long; retry shortly");
+                 "the database was locked for too long or could not be reached; retry shortly");
   } else {
     // The exception text stays in the log: it may name internals.
     send_problem(res, 500, "/problems/internal", "Internal server error",

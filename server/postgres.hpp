@@ -21,6 +21,13 @@ class PgError : public std::runtime_error {
       : std::runtime_error(what), sqlstate_(std::move(sqlstate)) {}
   // The five-character SQLSTATE ("23505" unique violation, ...); empty when the connection broke.
   const std::string& sqlstate() const { return sqlstate_; }
+  // Worth a retry by the client: the connection broke or could not be made (no SQLSTATE, class
+  // 08), the server is shutting down (57P01-57P03), or the transaction lost a lock conflict
+  // (40001 serialization failure, 40P01 deadlock, 55P03 lock not available).
+  bool transient() const {
+    return sqlstate_.empty() || sqlstate_.rfind("08", 0) == 0 || sqlstate_ == "40001" ||
+           sqlstate_ == "40P01" || sqlstate_ == "55P03" || sqlstate_.rfind("57P0", 0) == 0;
+  }
 
  private:
   std::string sqlstate_;

@@ -438,6 +438,17 @@ TEST_CASE("postgresql: a second node on the database is refused while the first 
   CHECK(second->get(hex_id(1)).has_value());
 }
 
+TEST_CASE(
+    "postgresql: a broken connection or a lost lock conflict is worth a retry (503), not a bug") {
+  // The classification of PgError that the exception handler answers with 503 /problems/busy.
+  CHECK(PgError("", "connection broke").transient());
+  CHECK(PgError("08006", "connection failure").transient());
+  CHECK(PgError("40P01", "deadlock detected").transient());
+  CHECK(PgError("57P01", "terminating connection due to administrator command").transient());
+  CHECK_FALSE(PgError("23505", "duplicate key").transient());
+  CHECK_FALSE(PgError("42601", "syntax error").transient());
+}
+
 TEST_CASE("postgresql: an unreachable server is a PgError naming the connection, not a hang") {
   // A port nothing listens on (the cluster's own, plus one, is free with high odds; the
   // connect_timeout bounds the case either way).
