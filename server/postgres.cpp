@@ -65,7 +65,12 @@ std::optional<double> PgRow::real_or_null(int col) const {
 }
 
 PgConnection::PgConnection(const std::string& url) {
-  c_ = PQconnectdb(url.c_str());
+  // Defaults first, the URL last: a later key word wins, so the URL's own connect_timeout or
+  // application_name override these. Without a timeout, an unreachable host would hold the
+  // start for the system's TCP timeout (minutes).
+  const char* keywords[] = {"connect_timeout", "application_name", "dbname", nullptr};
+  const char* values[] = {"10", "shearbox", url.c_str(), nullptr};
+  c_ = PQconnectdbParams(keywords, values, 1);
   if (c_ == nullptr || PQstatus(c_) != CONNECTION_OK) {
     const std::string m = message_of(c_);
     PQfinish(c_);

@@ -89,7 +89,8 @@ class PgRow {
 
 class PgConnection {
  public:
-  // Connects to a postgresql:// URL (libpq's connection URI); throws PgError if it cannot.
+  // Connects to a postgresql:// URL (libpq's connection URI; connect_timeout 10 s and
+  // application_name shearbox unless it says otherwise); throws PgError if it cannot.
   explicit PgConnection(const std::string& url);
   ~PgConnection();
   PgConnection(const PgConnection&) = delete;

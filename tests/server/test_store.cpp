@@ -449,6 +449,18 @@ TEST_CASE(
   CHECK_FALSE(PgError("42601", "syntax error").transient());
 }
 
+TEST_CASE("postgresql: connections name themselves shearbox unless the URL names them") {
+  TestDatabase db;
+  REQUIRE(db.postgresql());
+  const auto name_of = [](PgConnection& c) {
+    return c.query("SELECT current_setting('application_name')").text(0, 0);
+  };
+  PgConnection plain(db.db());
+  CHECK(name_of(plain) == "shearbox");
+  PgConnection named(db.db() + "?application_name=lab-7");
+  CHECK(name_of(named) == "lab-7");
+}
+
 TEST_CASE("postgresql: an unreachable server is a PgError naming the connection, not a hang") {
   // A port nothing listens on (the cluster's own, plus one, is free with high odds; the
   // connect_timeout bounds the case either way).
