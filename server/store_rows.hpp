@@ -77,7 +77,7 @@ struct SeriesJobResult {
   std::optional<std::string> parameters_json;
 };
 
-// The envelope document of a series whose jobs are `jobs` (series_store.cpp): nullopt while one
+// The envelope document of a series whose jobs are `jobs` (store.cpp): nullopt while one
 // has not succeeded; the document (or {"error": ...} if the fit cannot be made) once all have.
 std::optional<std::string> envelope_if_complete(const std::string& series_id,
                                                 const std::vector<SeriesJobResult>& jobs);

@@ -1,5 +1,6 @@
-// Storage: migrations from every earlier schema version, refusal of a newer database, STRICT
-// tables, and the small text formats (timestamps, ids, cursors, the content hash).
+// SQLite storage: migrations from every earlier schema version, refusal of a newer database, STRICT
+// tables (the storage suite on both back ends is test_store.cpp), and the small text formats
+// (timestamps, ids, cursors, the content hash).
 #include <sqlite3.h>
 
 #include "server/content_hash.hpp"
@@ -42,6 +43,21 @@ TEST_CASE("the embedded migrations are numbered 1..n without gaps") {
     CHECK(std::string(migrations()[static_cast<std::size_t>(k)].sql).find("CREATE") !=
           std::string::npos);
   }
+}
+
+TEST_CASE("both dialects have the same versions, PostgreSQL its own files where they differ") {
+  const std::vector<Migration>& sqlite = migrations(Dialect::sqlite);
+  const std::vector<Migration>& pg = migrations(Dialect::postgresql);
+  REQUIRE(pg.size() == sqlite.size());
+  for (std::size_t k = 0; k < pg.size(); ++k) {
+    CHECK(pg[k].version == sqlite[k].version);
+    const std::string name = pg[k].name;
+    // Either the shared file or its twin of the same name in migrations/postgresql/.
+    CHECK((name == sqlite[k].name || name == "postgresql/" + std::string(sqlite[k].name)));
+    CHECK(std::string(pg[k].sql).find(") STRICT") == std::string::npos);  // SQLite's only
+    CHECK(std::string(pg[k].sql).find("PRIMARY KEY AUTOINCREMENT") == std::string::npos);
+  }
+  CHECK(std::string(pg[0].name) == "postgresql/001_jobs.sql");
 }
 
 TEST_CASE("an empty database migrates to the latest version") {
