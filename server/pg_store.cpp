@@ -28,7 +28,7 @@ void take_node_lock(PgConnection& c, int wait_ms) {
       throw DatabaseInUse(
           "another shearbox serve uses this PostgreSQL database (waited " +
           std::to_string(wait_ms) +
-          " ms for its node lock); one node per database until many-node claims (issue 28)");
+          " ms for its node lock); one node per database for now (docs/SERVICE.md, \"Storage\")");
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
 }
