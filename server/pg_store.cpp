@@ -38,29 +38,14 @@ void take_node_lock(PgConnection& c, int wait_ms) {
 PgStore::PgStore(const std::string& url, int connections, int node_lock_wait_ms) {
   node_lock_ = std::make_unique<PgConnection>(url);
   take_node_lock(*node_lock_, node_lock_wait_ms);
-  for (int k = 0; k < std::max(1, connections); ++k) {
-    connections_.push_back(std::make_unique<PgConnection>(url));
-    free_.push_back(connections_.back().get());
-  }
-  migrate(*connections_.front());
-}
-
-PgStore::Lease::~Lease() {
-  {
-    std::lock_guard lock(s_.pool_mutex_);
-    s_.free_.push_back(c_);
-  }
-  s_.pool_cv_.notify_one();
+  for (int k = 0; k < std::max(1, connections); ++k) pool_.add(std::make_unique<PgConnection>(url));
+  migrate(pool_.first());
 }
 
 PgStore::Lease PgStore::lease() {
-  std::unique_lock lock(pool_mutex_);
-  pool_cv_.wait(lock, [&] { return !free_.empty(); });
-  PgConnection* c = free_.back();
-  free_.pop_back();
-  lock.unlock();
+  Lease c = pool_.lease();
   c->ensure_ok();  // never throws; if it stays broken, the query throws PgError naming why
-  return Lease(*this, c);
+  return c;
 }
 
 std::vector<JobRow> detail::pg_job_rows(const PgResult& r) {

@@ -11,11 +11,10 @@
 // connection. Many nodes on one database need the claims and leases of issue 28, phase 2.
 #pragma once
 
-#include <condition_variable>
 #include <memory>
-#include <mutex>
 #include <stdexcept>
 
+#include "server/connection_pool.hpp"
 #include "server/postgres.hpp"
 #include "server/store.hpp"
 
@@ -71,28 +70,13 @@ class PgStore final : public Store {
  private:
   // A connection borrowed from the pool for the length of one store function; a connection that
   // broke is reset when it is borrowed.
-  class Lease {
-   public:
-    Lease(PgStore& s, PgConnection* c) : s_(s), c_(c) {}
-    ~Lease();
-    Lease(const Lease&) = delete;
-    Lease& operator=(const Lease&) = delete;
-    PgConnection& operator*() { return *c_; }
-    PgConnection* operator->() { return c_; }
-
-   private:
-    PgStore& s_;
-    PgConnection* c_;
-  };
+  using Lease = ConnectionPool<PgConnection>::Lease;
   Lease lease();
   // In finish_succeeded's transaction, under the series' row lock (pg_series_store.cpp).
   static void store_envelope_if_complete(PgConnection& db, const std::string& series_id);
 
   std::unique_ptr<PgConnection> node_lock_;  // holds the node lock; no query runs on it
-  std::mutex pool_mutex_;
-  std::condition_variable pool_cv_;
-  std::vector<std::unique_ptr<PgConnection>> connections_;
-  std::vector<PgConnection*> free_;
+  ConnectionPool<PgConnection> pool_;
 };
 
 namespace detail {

@@ -14,10 +14,8 @@ using detail::select_jobs;
 SqliteStore::SqliteStore(const std::string& path, int readers, int busy_timeout_ms) {
   writer_ = std::make_unique<Connection>(path, false, busy_timeout_ms);
   migrate(*writer_);
-  for (int k = 0; k < std::max(1, readers); ++k) {
-    readers_.push_back(std::make_unique<Connection>(path, true, busy_timeout_ms));
-    free_.push_back(readers_.back().get());
-  }
+  for (int k = 0; k < std::max(1, readers); ++k)
+    readers_.add(std::make_unique<Connection>(path, true, busy_timeout_ms));
 }
 
 SqliteStore::~SqliteStore() {
@@ -28,22 +26,6 @@ SqliteStore::~SqliteStore() {
   } catch (const SqliteError&) {
     // A reader still holding a snapshot only delays the checkpoint; nothing is lost.
   }
-}
-
-SqliteStore::Lease::~Lease() {
-  {
-    std::lock_guard lock(s_.pool_mutex_);
-    s_.free_.push_back(c_);
-  }
-  s_.pool_cv_.notify_one();
-}
-
-SqliteStore::Lease SqliteStore::lease() {
-  std::unique_lock lock(pool_mutex_);
-  pool_cv_.wait(lock, [&] { return !free_.empty(); });
-  Connection* c = free_.back();
-  free_.pop_back();
-  return Lease(*this, c);
 }
 
 void SqliteStore::insert(const JobRow& r) {

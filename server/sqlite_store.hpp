@@ -5,10 +5,10 @@
 // sqlite_store.cpp and sqlite_series_store.cpp.
 #pragma once
 
-#include <condition_variable>
 #include <memory>
 #include <mutex>
 
+#include "server/connection_pool.hpp"
 #include "server/sqlite.hpp"
 #include "server/store.hpp"
 
@@ -55,30 +55,15 @@ class SqliteStore final : public Store {
 
  private:
   // A reader connection borrowed from the pool for the length of one query function.
-  class Lease {
-   public:
-    Lease(SqliteStore& s, Connection* c) : s_(s), c_(c) {}
-    ~Lease();
-    Lease(const Lease&) = delete;
-    Lease& operator=(const Lease&) = delete;
-    Connection& operator*() { return *c_; }
-    Connection* operator->() { return c_; }
-
-   private:
-    SqliteStore& s_;
-    Connection* c_;
-  };
-  Lease lease();
+  using Lease = ConnectionPool<Connection>::Lease;
+  Lease lease() { return readers_.lease(); }
   // In finish_succeeded's transaction: the envelope of the job's series once all its jobs have
   // succeeded (sqlite_series_store.cpp).
   void store_envelope_if_complete(const std::string& job_id);
 
   std::mutex write_mutex_;
   std::unique_ptr<Connection> writer_;
-  std::mutex pool_mutex_;
-  std::condition_variable pool_cv_;
-  std::vector<std::unique_ptr<Connection>> readers_;
-  std::vector<Connection*> free_;
+  ConnectionPool<Connection> readers_;
 };
 
 namespace detail {
