@@ -16,3 +16,7 @@ target_link_libraries(window_height PRIVATE shearbox_api shearbox_flags)
 add_executable(stability stability.cpp)
 target_link_libraries(stability PRIVATE shearbox_api shearbox_flags)
 target_include_directories(stability PRIVATE ${PROJECT_SOURCE_DIR})  # the small preset-D fixture
+
+# The job store as the queue of many nodes under load: job lives and status reads per second.
+add_executable(queue_throughput queue_throughput.cpp)
+target_link_libraries(queue_throughput PRIVATE shearbox_server shearbox_flags)

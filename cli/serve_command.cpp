@@ -4,9 +4,13 @@
 #include <signal.h>
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -56,6 +60,13 @@ constexpr const char* kServeUsage =
     "  --on-shutdown POLICY   SHEARBOX_ON_SHUTDOWN     requeue (default): running jobs are\n"
     "                                                  cancelled and queued again for the next\n"
     "                                                  start; finish: let them finish first\n"
+    "  --node NAME            SHEARBOX_NODE            this node's name among the nodes on one\n"
+    "                                                  database (default HOST-PID; letters,\n"
+    "                                                  digits, '.', '_', '-'); a restart with\n"
+    "                                                  the same name takes its jobs back at once\n"
+    "  --lease-s S            SHEARBOX_LEASE_S         seconds a job's lease lasts unrenewed\n"
+    "                                                  (default 10): a dead node's jobs run\n"
+    "                                                  again elsewhere this long after it died\n"
     "  --log-level LEVEL      SHEARBOX_LOG_LEVEL       trace, debug, info (default), warn, error\n"
     "  --help                                          this text\n";
 
@@ -76,6 +87,8 @@ constexpr Option kOptions[] = {{"--host", "SHEARBOX_HOST"},
                                {"--http-threads", "SHEARBOX_HTTP_THREADS"},
                                {"--max-body-bytes", "SHEARBOX_MAX_BODY_BYTES"},
                                {"--on-shutdown", "SHEARBOX_ON_SHUTDOWN"},
+                               {"--node", "SHEARBOX_NODE"},
+                               {"--lease-s", "SHEARBOX_LEASE_S"},
                                {"--log-level", "SHEARBOX_LOG_LEVEL"}};
 
 long to_int(const std::string& flag, const std::string& v, long lo, long hi) {
@@ -85,6 +98,36 @@ long to_int(const std::string& flag, const std::string& v, long lo, long hi) {
     throw std::invalid_argument(flag + " must be an integer in [" + std::to_string(lo) + ", " +
                                 std::to_string(hi) + "], got '" + v + "'");
   return n;
+}
+
+double to_seconds(const std::string& flag, const std::string& v, double lo, double hi) {
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !(x >= lo && x <= hi))
+    throw std::invalid_argument(flag + " must be a number of seconds in [" + std::to_string(lo) +
+                                ", " + std::to_string(hi) + "], got '" + v + "'");
+  return x;
+}
+
+// A node name goes into SQL rows, log lines and a Prometheus label: a short plain word.
+std::string to_node_name(const std::string& flag, const std::string& v) {
+  const bool plain = !v.empty() && v.size() <= 64 && std::all_of(v.begin(), v.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '.' || ch == '_' || ch == '-';
+  });
+  if (!plain)
+    throw std::invalid_argument(flag + " must be 1 to 64 letters, digits, '.', '_' or '-', got '" +
+                                v + "'");
+  return v;
+}
+
+// HOST-PID: unique among the processes of one machine, and across machines by the host name.
+std::string default_node_name() {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0 || host[0] == '\0') std::strcpy(host, "node");
+  std::string name;
+  for (const char* p = host; *p != '\0' && name.size() < 48; ++p)
+    name += std::isalnum(static_cast<unsigned char>(*p)) != 0 || *p == '.' || *p == '-' ? *p : '_';
+  return name + "-" + std::to_string(getpid());
 }
 
 }  // namespace
@@ -124,6 +167,7 @@ int serve_command(int argc, char** argv) {
   server::ServiceConfig cfg;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   cfg.jobs.workers = static_cast<int>(cores);
+  cfg.jobs.node = default_node_name();
   std::string cache_dir;
   std::size_t cache_size = 32;
   try {
@@ -144,6 +188,8 @@ int serve_command(int argc, char** argv) {
       if (flag == "--http-threads") cfg.http_threads = static_cast<int>(to_int(flag, v, 2, 1024));
       if (flag == "--max-body-bytes")
         cfg.max_body_bytes = static_cast<std::size_t>(to_int(flag, v, 1024, 16 << 20));
+      if (flag == "--node") cfg.jobs.node = to_node_name(flag, v);
+      if (flag == "--lease-s") cfg.jobs.lease_s = to_seconds(flag, v, 0.5, 3600.0);
       if (flag == "--on-shutdown") {
         if (v == "requeue")
           cfg.jobs.shutdown = server::ShutdownPolicy::requeue;

@@ -25,9 +25,9 @@ add_custom_command(
   VERBATIM)
 
 add_library(shearbox_server STATIC
-  sqlite.cpp migrations.cpp store.cpp sqlite_store.cpp sqlite_series_store.cpp postgres.cpp
-  pg_migrations.cpp pg_store.cpp pg_series_store.cpp timestamps.cpp job_id.cpp history_cursor.cpp
-  content_hash.cpp metrics.cpp job_manager.cpp run_eta.cpp documents.cpp series_document.cpp
+  sqlite.cpp migrations.cpp store.cpp sqlite_store.cpp sqlite_queue_store.cpp sqlite_series_store.cpp postgres.cpp
+  pg_migrations.cpp pg_store.cpp pg_queue_store.cpp pg_series_store.cpp timestamps.cpp job_id.cpp history_cursor.cpp
+  content_hash.cpp metrics.cpp job_manager.cpp job_worker.cpp run_eta.cpp documents.cpp series_document.cpp
   service.cpp request_guards.cpp http_errors.cpp route_dispatch.cpp route_table.cpp
   route_helpers.cpp job_routes.cpp result_routes.cpp service_routes.cpp series_routes.cpp
   export_routes.cpp plot_routes.cpp page_routes.cpp openapi.cpp ${_embedded} ${_embedded_pages})

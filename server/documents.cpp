@@ -63,8 +63,12 @@ json status_document(const JobRow& row, const std::optional<LiveJob>& live, bool
     }
     if (live->cancel_requested) doc["cancel_requested"] = true;
   }
+  // A cancellation asked for on another node than the one running the job.
+  if (row.cancel_requested && !is_terminal(row.status)) doc["cancel_requested"] = true;
   doc["status"] = status;
   doc["attempt"] = row.attempt;
+  // The node that holds the job (claimed or running) or that ran it last; null before a claim.
+  doc["node"] = or_null(row.lease_node);
   doc["preset"] = or_null(row.preset);
   doc["label"] = row.label;
   doc["progress"] = progress;

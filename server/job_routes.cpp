@@ -76,10 +76,11 @@ void get_job(const RouteContext& c, const Request& req, Response& res, const Par
   std::string body = status_document(*row, live).dump(2) + "\n";
   // wait_s holds the request until the status or stage differs from what it is now (not on
   // every progress tick, which changes the ETag many times a second).
-  if (*wait > 0 && live && !is_terminal(row->status)) {
+  // The job may run on another node: then the row is what this node shows and waits on.
+  if (*wait > 0 && !is_terminal(row->status)) {
     const LongPolls::Slot slot(c.long_polls);
     if (slot.admitted()) {
-      c.jobs.wait_for_change(id, live->status, live->stage,
+      c.jobs.wait_for_change({{id, JobManager::shown(*row, live)}},
                              std::chrono::steady_clock::now() + std::chrono::seconds(*wait));
       live = c.jobs.live(id);
       row = c.store.get(id);

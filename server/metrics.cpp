@@ -31,11 +31,15 @@ std::string Metrics::render(const Gauges& g) const {
     o << "shearbox_jobs{status=\"" << s << "\"} " << (it == g.jobs_by_status.end() ? 0 : it->second)
       << "\n";
   }
-  o << "# HELP shearbox_queue_depth Jobs waiting for a worker.\n# TYPE shearbox_queue_depth gauge\n"
+  o << "# HELP shearbox_node_info The node that answered, by name (every gauge below but the "
+       "database's counts is this node's).\n# TYPE shearbox_node_info gauge\n"
+    << "shearbox_node_info{node=\"" << g.node << "\"} 1\n";
+  o << "# HELP shearbox_queue_depth Jobs waiting for a worker, on every node.\n# TYPE "
+       "shearbox_queue_depth gauge\n"
     << "shearbox_queue_depth " << g.queue_depth << "\n"
     << "# HELP shearbox_queue_limit Most jobs that may wait.\n# TYPE shearbox_queue_limit gauge\n"
     << "shearbox_queue_limit " << g.queue_limit << "\n"
-    << "# HELP shearbox_running_jobs Jobs a worker is running.\n"
+    << "# HELP shearbox_running_jobs Jobs this node's workers are running.\n"
     << "# TYPE shearbox_running_jobs gauge\nshearbox_running_jobs " << g.running << "\n"
     << "# HELP shearbox_workers Worker threads configured.\n# TYPE shearbox_workers gauge\n"
     << "shearbox_workers " << g.workers << "\n"

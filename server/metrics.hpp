@@ -22,6 +22,7 @@ class Metrics {
     std::map<std::string, std::int64_t> jobs_by_status;
     std::size_t queue_depth = 0, queue_limit = 0;
     int running = 0, workers = 0, workers_alive = 0;
+    std::string node;  // this node's name (ManagerConfig::node)
   };
   std::string render(const Gauges& g) const;
 

@@ -13,33 +13,38 @@ using detail::insert_pg_job;
 using detail::pg_job_rows;
 using detail::select_jobs;
 
-namespace {
-
-// The node lock's key: "shearbox" in ASCII as the migration lock's, with its last bit set.
-constexpr const char* kNodeLockKey = "8316008181144907641";
-
-// Takes the session advisory lock of a node on `c`, trying every 100 ms for `wait_ms`.
-void take_node_lock(PgConnection& c, int wait_ms) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
-  for (;;) {
-    const PgResult r = c.run("SELECT pg_try_advisory_lock($1::bigint)", std::string(kNodeLockKey));
-    if (r.text(0, 0) == "t") return;
-    if (std::chrono::steady_clock::now() >= deadline)
-      throw DatabaseInUse(
-          "another shearbox serve uses this PostgreSQL database (waited " +
-          std::to_string(wait_ms) +
-          " ms for its node lock); one node per database for now (docs/SERVICE.md, \"Storage\")");
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-}
-
-}  // namespace
-
-PgStore::PgStore(const std::string& url, int connections, int node_lock_wait_ms) {
-  node_lock_ = std::make_unique<PgConnection>(url);
-  take_node_lock(*node_lock_, node_lock_wait_ms);
+PgStore::PgStore(const std::string& url, int connections) : url_(url) {
   for (int k = 0; k < std::max(1, connections); ++k) pool_.add(std::make_unique<PgConnection>(url));
   migrate(pool_.first());
+}
+
+PgStore::~PgStore() {
+  stop_listening_ = true;
+  if (listener_.joinable()) listener_.join();
+}
+
+void PgStore::watch(std::function<void(const std::string& job_id)> on_change) {
+  listener_ = std::thread([this, f = std::move(on_change)] { listen(f); });
+}
+
+void PgStore::listen(const std::function<void(const std::string&)>& on_change) {
+  // A connection of its own, kept for LISTEN; when it breaks (a server restart) it is made
+  // again and every waiter is woken once, since announcements in between are lost.
+  std::unique_ptr<PgConnection> c;
+  while (!stop_listening_) {
+    try {
+      if (!c) {
+        c = std::make_unique<PgConnection>(url_);
+        c->exec("LISTEN shearbox_jobs");
+        on_change("");
+      }
+      for (const std::string& id : c->wait_for_notifications(200)) on_change(id);
+    } catch (const PgError&) {
+      c.reset();
+      for (int k = 0; k < 10 && !stop_listening_; ++k)
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
 }
 
 PgStore::Lease PgStore::lease() {
@@ -56,7 +61,9 @@ std::vector<JobRow> detail::pg_job_rows(const PgResult& r) {
 
 void PgStore::insert(const JobRow& r) {
   Lease c = lease();
-  insert_pg_job(*c, r);  // one statement: its own transaction
+  PgTransaction tx(*c);
+  insert_pg_job(*c, r);
+  tx.commit();
 }
 
 void detail::insert_pg_job(PgConnection& db, const JobRow& r) {
@@ -66,92 +73,8 @@ void detail::insert_pg_job(PgConnection& db, const JobRow& r) {
       "$10, $11)",
       r.id, r.status, r.preset, r.label, r.request_json, r.idempotency_key, r.body_hash, r.attempt,
       r.created, r.updated, r.series_id);
-}
-
-bool PgStore::mark_running(const std::string& id, const std::string& now) {
-  Lease c = lease();
-  return c->run(
-              "UPDATE jobs SET status = 'running', started = coalesce(started, $2), "
-              "updated = $2, stage = NULL, fraction = NULL, displacement_mm = NULL, "
-              "eta_s = NULL WHERE id = $1 AND status = 'queued'",
-              id, now)
-             .affected() == 1;
-}
-
-void PgStore::update_progress(const std::string& id, Stage stage, double fraction,
-                              double displacement_mm, std::optional<double> eta_s,
-                              const std::string& now) {
-  Lease c = lease();
-  c->run(
-      "UPDATE jobs SET stage = $2, fraction = $3::float8, displacement_mm = $4::float8, "
-      "eta_s = $5::float8, updated = $6 WHERE id = $1 AND status = 'running'",
-      id, std::string(stage_name(stage)), fraction, displacement_mm, eta_s, now);
-}
-
-void PgStore::finish_succeeded(const std::string& id, const std::string& summary_json,
-                               const std::vector<std::pair<std::string, std::string>>& sections,
-                               const std::string& now) {
-  Lease c = lease();
-  PgTransaction tx(*c);
-  // The series' row first: the last two jobs of a series finishing on two connections take
-  // turns here, so the second sees the first's success and writes the envelope.
-  const PgResult series = c->run(
-      "SELECT s.id FROM series s JOIN jobs j ON j.series_id = s.id WHERE j.id = $1 "
-      "FOR UPDATE OF s",
-      id);
-  c->run("DELETE FROM results WHERE job_id = $1", id);
-  for (const auto& [section, content] : sections)
-    c->run("INSERT INTO results (job_id, section, content) VALUES ($1, $2, $3)", id, section,
-           content);
-  c->run(
-      "UPDATE jobs SET status = 'succeeded', finished = $2, updated = $2, summary_json = $3, "
-      "stage = $4, fraction = 1.0, eta_s = 0.0, error_json = NULL WHERE id = $1",
-      id, now, summary_json, std::string(stage_name(Stage::analysing)));
-  if (series.rows() == 1) store_envelope_if_complete(*c, series.text(0, 0));
-  tx.commit();
-}
-
-void PgStore::finish_failed(const std::string& id, const std::string& error_json,
-                            const std::string& now) {
-  Lease c = lease();
-  c->run(
-      "UPDATE jobs SET status = 'failed', finished = $2, updated = $2, error_json = $3, "
-      "eta_s = NULL WHERE id = $1",
-      id, now, error_json);
-}
-
-bool PgStore::mark_cancelled(const std::string& id, const std::string& now) {
-  Lease c = lease();
-  return c->run(
-              "UPDATE jobs SET status = 'cancelled', finished = $2, updated = $2, "
-              "eta_s = NULL WHERE id = $1 AND status IN ('queued', 'running')",
-              id, now)
-             .affected() == 1;
-}
-
-void PgStore::requeue(const std::string& id, const std::string& now) {
-  Lease c = lease();
-  c->run(
-      "UPDATE jobs SET status = 'queued', attempt = attempt + 1, updated = $2, stage = NULL, "
-      "fraction = NULL, displacement_mm = NULL, eta_s = NULL "
-      "WHERE id = $1 AND status = 'running'",
-      id, now);
-}
-
-std::pair<std::vector<std::string>, int> PgStore::recover(const std::string& now) {
-  Lease c = lease();
-  PgTransaction tx(*c);
-  const int recovered = static_cast<int>(
-      c->run("UPDATE jobs SET status = 'queued', attempt = attempt + 1, updated = $1, "
-             "stage = NULL, fraction = NULL, displacement_mm = NULL, eta_s = NULL "
-             "WHERE status = 'running'",
-             now)
-          .affected());
-  const PgResult r = c->query("SELECT id FROM jobs WHERE status = 'queued' ORDER BY seq");
-  std::vector<std::string> ids;
-  for (int i = 0; i < r.rows(); ++i) ids.push_back(r.text(i, 0));
-  tx.commit();
-  return {ids, recovered};
+  // Idle workers of every node wake at commit (PgStore::watch).
+  db.run("SELECT pg_notify('shearbox_jobs', $1)", r.id);
 }
 
 Store::DeleteResult PgStore::remove(const std::string& id) {
@@ -211,6 +134,12 @@ std::map<std::string, std::int64_t> PgStore::counts_by_status() {
   std::map<std::string, std::int64_t> out;
   for (int i = 0; i < r.rows(); ++i) out[r.text(i, 0)] = PgRow(r, i).integer(1);
   return out;
+}
+
+std::int64_t PgStore::count_queued() {
+  Lease c = lease();
+  const PgResult r = c->query("SELECT count(*) FROM jobs WHERE status = 'queued'");
+  return PgRow(r, 0).integer(0);
 }
 
 bool PgStore::ping() {

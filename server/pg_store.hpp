@@ -4,15 +4,15 @@
 // under its series' row lock). Its SQL is in pg_store.cpp and pg_series_store.cpp; the
 // migrations run under an advisory lock (pg_migrations.cpp).
 //
-// One node per database, as with SQLite's one server per file: start-up recovery takes every
-// running job as interrupted, so a second node would re-run the first one's jobs. A store holds
-// a session advisory lock (the node lock) on a connection of its own for its lifetime; a second
-// store on the same database is refused (DatabaseInUse). A node that dies loses the lock with its
-// connection. Many nodes on one database need the claims and leases of issue 28, phase 2.
+// Many nodes on one database (docs/SERVICE.md "Many nodes"): the jobs table is the queue,
+// claimed FOR UPDATE SKIP LOCKED, leased, fenced (pg_queue_store.cpp); changes are announced on
+// the channel shearbox_jobs, which watch() listens to on a connection of its own.
 #pragma once
 
+#include <atomic>
+#include <functional>
 #include <memory>
-#include <stdexcept>
+#include <thread>
 
 #include "server/connection_pool.hpp"
 #include "server/postgres.hpp"
@@ -20,36 +20,37 @@
 
 namespace shearbox::server {
 
-// Another node holds the database's node lock.
-class DatabaseInUse : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 class PgStore final : public Store {
  public:
-  // Connects `connections` times to the postgresql:// URL, takes the node lock, waiting up to
-  // `node_lock_wait_ms` for it, and migrates (throws PgError when the server cannot be reached,
-  // DatabaseInUse when another node holds the lock, SchemaTooNew for a newer schema).
-  explicit PgStore(const std::string& url, int connections = 4, int node_lock_wait_ms = 10000);
-  ~PgStore() override = default;
+  // Connects `connections` times to the postgresql:// URL and migrates (throws PgError when the
+  // server cannot be reached, SchemaTooNew for a newer schema).
+  explicit PgStore(const std::string& url, int connections = 4);
+  ~PgStore() override;
   PgStore(const PgStore&) = delete;
   PgStore& operator=(const PgStore&) = delete;
 
   const char* kind() const override { return "postgresql"; }
 
   void insert(const JobRow& row) override;
-  bool mark_running(const std::string& id, const std::string& now) override;
-  void update_progress(const std::string& id, Stage stage, double fraction, double displacement_mm,
-                       std::optional<double> eta_s, const std::string& now) override;
-  void finish_succeeded(const std::string& id, const std::string& summary_json,
+  std::optional<JobRow> claim(const std::string& node, double lease_s) override;
+  LeaseState renew(const std::string& id, const JobLease& lease, double lease_s) override;
+  bool mark_running(const std::string& id, const JobLease& lease, const std::string& now) override;
+  void update_progress(const std::string& id, const JobLease& lease, Stage stage, double fraction,
+                       double displacement_mm, std::optional<double> eta_s,
+                       const std::string& now) override;
+  bool finish_succeeded(const std::string& id, const JobLease& lease,
+                        const std::string& summary_json,
                         const std::vector<std::pair<std::string, std::string>>& sections,
                         const std::string& now) override;
-  void finish_failed(const std::string& id, const std::string& error_json,
+  bool finish_failed(const std::string& id, const JobLease& lease, const std::string& error_json,
                      const std::string& now) override;
-  bool mark_cancelled(const std::string& id, const std::string& now) override;
-  void requeue(const std::string& id, const std::string& now) override;
-  std::pair<std::vector<std::string>, int> recover(const std::string& now) override;
+  bool finish_cancelled(const std::string& id, const JobLease& lease,
+                        const std::string& now) override;
+  bool release(const std::string& id, const JobLease& lease, const std::string& now) override;
+  CancelRequest request_cancel(const std::string& id, const std::string& now) override;
+  int reap(const std::string& now) override;
+  int recover(const std::string& node, const std::string& now) override;
+  void watch(std::function<void(const std::string& job_id)> on_change) override;
   DeleteResult remove(const std::string& id) override;
 
   void insert_series(const SeriesRow& series, const std::vector<JobRow>& jobs) override;
@@ -64,6 +65,7 @@ class PgStore final : public Store {
   std::vector<JobRow> history(const HistoryQuery& query) override;
   std::optional<std::string> result(const std::string& id, const std::string& section) override;
   std::map<std::string, std::int64_t> counts_by_status() override;
+  std::int64_t count_queued() override;
   bool ping() override;
   std::int64_t schema_version() override;
 
@@ -75,8 +77,13 @@ class PgStore final : public Store {
   // In finish_succeeded's transaction, under the series' row lock (pg_series_store.cpp).
   static void store_envelope_if_complete(PgConnection& db, const std::string& series_id);
 
-  std::unique_ptr<PgConnection> node_lock_;  // holds the node lock; no query runs on it
+  // The listener thread's loop: LISTEN shearbox_jobs, each announcement to on_change.
+  void listen(const std::function<void(const std::string&)>& on_change);
+
+  std::string url_;
   ConnectionPool<PgConnection> pool_;
+  std::atomic<bool> stop_listening_{false};
+  std::thread listener_;
 };
 
 namespace detail {

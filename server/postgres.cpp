@@ -3,6 +3,9 @@
 #include <libpq-fe.h>
 #include <spdlog/spdlog.h>
 
+#include <poll.h>
+
+#include <cerrno>
 #include <cstdlib>
 
 namespace shearbox::server {
@@ -93,6 +96,26 @@ PgResult PgConnection::query(const char* sql, const std::vector<PgParam>& params
                  PQexecParams(c_, sql, static_cast<int>(values.size()), nullptr, values.data(),
                               nullptr, nullptr, 0),
                  sql);
+}
+
+std::vector<std::string> PgConnection::wait_for_notifications(int timeout_ms) {
+  std::vector<std::string> out;
+  const auto drain = [&] {
+    while (PGnotify* n = PQnotifies(c_)) {
+      out.emplace_back(n->extra);
+      PQfreemem(n);
+    }
+  };
+  drain();  // some may have come with an earlier result
+  if (!out.empty()) return out;
+  const int fd = PQsocket(c_);
+  if (fd < 0) throw PgError("", "the LISTEN connection is closed");
+  pollfd p{fd, POLLIN, 0};
+  const int ready = ::poll(&p, 1, timeout_ms);
+  if (ready < 0 && errno != EINTR) throw PgError("", "poll on the LISTEN connection failed");
+  if (ready > 0 && PQconsumeInput(c_) == 0) throw PgError("", message_of(c_));
+  drain();
+  return out;
 }
 
 bool PgConnection::ensure_ok() {

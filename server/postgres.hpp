@@ -104,6 +104,9 @@ class PgConnection {
   PgResult run(const char* sql, const A&... args) {
     return query(sql, {pg_param(args)...});
   }
+  // The payloads of the notifications of the channels this connection LISTENs to, waiting up to
+  // `timeout_ms` for the first (empty when none came); throws PgError when the connection broke.
+  std::vector<std::string> wait_for_notifications(int timeout_ms);
   // Reconnects a connection that broke (the server restarted, a network blip); true if it is up.
   bool ensure_ok();
 

@@ -90,12 +90,15 @@ void list_series(const RouteContext& c, const Request& req, Response& res, const
 // Waits until a job of the series changes status or stage, or until the deadline.
 void wait_for_series(const RouteContext& c, const json& doc,
                      std::chrono::steady_clock::time_point deadline) {
-  std::map<std::string, std::pair<std::string, std::string>> seen;
+  // What the document showed of each unfinished job, whichever node runs it.
+  std::map<std::string, JobManager::Shown> seen;
   for (const json& j : doc["jobs"]) {
-    const std::optional<LiveJob> live = c.jobs.live(j["id"].get<std::string>());
-    if (live) seen[j["id"].get<std::string>()] = {live->status, live->stage};
+    const std::string status = j["status"].get<std::string>();
+    if (is_terminal(status)) continue;
+    const json& stage = j["progress"]["stage"];
+    seen[j["id"].get<std::string>()] = {status, stage.is_string() ? stage.get<std::string>() : ""};
   }
-  if (!seen.empty()) c.jobs.wait_for_any_change(seen, deadline);
+  if (!seen.empty()) c.jobs.wait_for_change(seen, deadline);
 }
 
 void get_series(const RouteContext& c, const Request& req, Response& res, const Params& p) {

@@ -18,13 +18,11 @@ namespace shearbox::server {
 Service::Service(ServiceConfig config)
     : config_(std::move(config)), long_polls_(std::max(1, config_.http_threads / 2)) {
   store_ = open_store(config_.db, config_.db_options);
-  const auto [queued, recovered] = store_->recover(now_rfc3339());
   // A URL may carry a password: only a file path is logged.
-  spdlog::info("database path={} kind={} schema_version={} queued={} recovered_running={}",
+  spdlog::info("database path={} kind={} schema_version={} node={}",
                is_postgresql_url(config_.db) ? "-" : config_.db, store_->kind(),
-               store_->schema_version(), queued.size(), recovered);
+               store_->schema_version(), config_.jobs.node);
   jobs_ = std::make_unique<JobManager>(*store_, metrics_, config_.jobs);
-  pending_ = queued;
   routes_ =
       route_table({*store_, *jobs_, config_, metrics_, long_polls_, [this] { return openapi(); }});
   install();
@@ -90,8 +88,8 @@ std::string Service::route_label(const std::string& path) const {
 }
 
 int Service::bind() {
-  jobs_->start(pending_);
-  pending_.clear();
+  const int recovered = jobs_->start();
+  spdlog::info("queue queued={} recovered_running={}", jobs_->queue_depth(), recovered);
   if (config_.port == 0) {
     port_ = http_->bind_to_any_port(config_.host);
     if (port_ < 0) throw std::runtime_error("cannot listen on " + config_.host + " (any port)");

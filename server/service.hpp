@@ -68,7 +68,6 @@ class Service {
   std::unique_ptr<httplib::Server> http_;
   std::vector<Route> routes_;
   std::vector<std::string> route_paths_;  // distinct path templates, for log and metric labels
-  std::vector<std::string> pending_;      // queued at start-up, handed to the workers in bind()
   std::thread listener_;
   int port_ = -1;
   bool stopped_ = false;

@@ -38,8 +38,10 @@ void get_health(const RouteContext& c, const Request&, Response& res, const Para
       {{"status", db && workers ? "ok" : "unavailable"},
        {"database",
         {{"kind", c.store.kind()}, {"reachable", db}, {"schema_version", latest_schema_version()}}},
+       {"node", c.jobs.node()},
        {"workers", {{"configured", c.jobs.workers()}, {"alive", c.jobs.workers_alive()}}},
        {"running", c.jobs.running()},
+       {"running_jobs", c.jobs.running_ids()},
        {"queue", {{"depth", c.jobs.queue_depth()}, {"limit", c.jobs.queue_limit()}}}});
 }
 
@@ -51,6 +53,7 @@ void get_metrics(const RouteContext& c, const Request&, Response& res, const Par
   g.running = c.jobs.running();
   g.workers = c.jobs.workers();
   g.workers_alive = c.jobs.workers_alive();
+  g.node = c.jobs.node();
   res.set_content(c.metrics.render(g), "text/plain; version=0.0.4");
 }
 

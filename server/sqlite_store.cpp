@@ -54,127 +54,6 @@ void detail::insert_sqlite_job(Connection& db, const JobRow& r) {
       .run();
 }
 
-bool SqliteStore::mark_running(const std::string& id, const std::string& now) {
-  std::lock_guard lock(write_mutex_);
-  Transaction tx(*writer_);
-  writer_
-      ->prepare(
-          "UPDATE jobs SET status = 'running', started = coalesce(started, ?2), updated = ?2, "
-          "stage = NULL, fraction = NULL, displacement_mm = NULL, eta_s = NULL "
-          "WHERE id = ?1 AND status = 'queued'")
-      .bind(1, id)
-      .bind(2, now)
-      .run();
-  const bool changed = writer_->changes() == 1;
-  tx.commit();
-  return changed;
-}
-
-void SqliteStore::update_progress(const std::string& id, Stage stage, double fraction,
-                                  double displacement_mm, std::optional<double> eta_s,
-                                  const std::string& now) {
-  std::lock_guard lock(write_mutex_);
-  Transaction tx(*writer_);
-  writer_
-      ->prepare(
-          "UPDATE jobs SET stage = ?2, fraction = ?3, displacement_mm = ?4, eta_s = ?5, "
-          "updated = ?6 WHERE id = ?1 AND status = 'running'")
-      .bind(1, id)
-      .bind(2, stage_name(stage))
-      .bind(3, fraction)
-      .bind(4, displacement_mm)
-      .bind(5, eta_s)
-      .bind(6, now)
-      .run();
-  tx.commit();
-}
-
-void SqliteStore::finish_succeeded(const std::string& id, const std::string& summary_json,
-                                   const std::vector<std::pair<std::string, std::string>>& sections,
-                                   const std::string& now) {
-  std::lock_guard lock(write_mutex_);
-  Transaction tx(*writer_);
-  writer_->prepare("DELETE FROM results WHERE job_id = ?1").bind(1, id).run();
-  for (const auto& [section, content] : sections)
-    writer_->prepare("INSERT INTO results (job_id, section, content) VALUES (?1, ?2, ?3)")
-        .bind(1, id)
-        .bind(2, section)
-        .bind(3, content)
-        .run();
-  writer_
-      ->prepare(
-          "UPDATE jobs SET status = 'succeeded', finished = ?2, updated = ?2, summary_json = ?3, "
-          "stage = ?4, fraction = 1.0, eta_s = 0.0, error_json = NULL WHERE id = ?1")
-      .bind(1, id)
-      .bind(2, now)
-      .bind(3, summary_json)
-      .bind(4, stage_name(Stage::analysing))
-      .run();
-  store_envelope_if_complete(id);
-  tx.commit();
-}
-
-void SqliteStore::finish_failed(const std::string& id, const std::string& error_json,
-                                const std::string& now) {
-  std::lock_guard lock(write_mutex_);
-  Transaction tx(*writer_);
-  writer_
-      ->prepare(
-          "UPDATE jobs SET status = 'failed', finished = ?2, updated = ?2, error_json = ?3, "
-          "eta_s = NULL WHERE id = ?1")
-      .bind(1, id)
-      .bind(2, now)
-      .bind(3, error_json)
-      .run();
-  tx.commit();
-}
-
-bool SqliteStore::mark_cancelled(const std::string& id, const std::string& now) {
-  std::lock_guard lock(write_mutex_);
-  Transaction tx(*writer_);
-  writer_
-      ->prepare(
-          "UPDATE jobs SET status = 'cancelled', finished = ?2, updated = ?2, eta_s = NULL "
-          "WHERE id = ?1 AND status IN ('queued', 'running')")
-      .bind(1, id)
-      .bind(2, now)
-      .run();
-  const bool changed = writer_->changes() == 1;
-  tx.commit();
-  return changed;
-}
-
-void SqliteStore::requeue(const std::string& id, const std::string& now) {
-  std::lock_guard lock(write_mutex_);
-  Transaction tx(*writer_);
-  writer_
-      ->prepare(
-          "UPDATE jobs SET status = 'queued', attempt = attempt + 1, updated = ?2, stage = NULL, "
-          "fraction = NULL, displacement_mm = NULL, eta_s = NULL "
-          "WHERE id = ?1 AND status = 'running'")
-      .bind(1, id)
-      .bind(2, now)
-      .run();
-  tx.commit();
-}
-
-std::pair<std::vector<std::string>, int> SqliteStore::recover(const std::string& now) {
-  std::lock_guard lock(write_mutex_);
-  Transaction tx(*writer_);
-  writer_
-      ->prepare(
-          "UPDATE jobs SET status = 'queued', attempt = attempt + 1, updated = ?1, stage = NULL, "
-          "fraction = NULL, displacement_mm = NULL, eta_s = NULL WHERE status = 'running'")
-      .bind(1, now)
-      .run();
-  const int recovered = static_cast<int>(writer_->changes());
-  std::vector<std::string> ids;
-  Statement s = writer_->prepare("SELECT id FROM jobs WHERE status = 'queued' ORDER BY seq");
-  while (s.step()) ids.push_back(s.text(0));
-  tx.commit();
-  return {ids, recovered};
-}
-
 Store::DeleteResult SqliteStore::remove(const std::string& id) {
   std::lock_guard lock(write_mutex_);
   Transaction tx(*writer_);
@@ -246,6 +125,13 @@ std::map<std::string, std::int64_t> SqliteStore::counts_by_status() {
   std::map<std::string, std::int64_t> out;
   while (s.step()) out[s.text(0)] = s.integer(1);
   return out;
+}
+
+std::int64_t SqliteStore::count_queued() {
+  Lease c = lease();
+  Statement s = c->prepare("SELECT count(*) FROM jobs WHERE status = 'queued'");
+  s.step();
+  return s.integer(0);
 }
 
 bool SqliteStore::ping() {

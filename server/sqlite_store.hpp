@@ -25,17 +25,24 @@ class SqliteStore final : public Store {
   const char* kind() const override { return "sqlite"; }
 
   void insert(const JobRow& row) override;
-  bool mark_running(const std::string& id, const std::string& now) override;
-  void update_progress(const std::string& id, Stage stage, double fraction, double displacement_mm,
-                       std::optional<double> eta_s, const std::string& now) override;
-  void finish_succeeded(const std::string& id, const std::string& summary_json,
+  std::optional<JobRow> claim(const std::string& node, double lease_s) override;
+  LeaseState renew(const std::string& id, const JobLease& lease, double lease_s) override;
+  bool mark_running(const std::string& id, const JobLease& lease, const std::string& now) override;
+  void update_progress(const std::string& id, const JobLease& lease, Stage stage, double fraction,
+                       double displacement_mm, std::optional<double> eta_s,
+                       const std::string& now) override;
+  bool finish_succeeded(const std::string& id, const JobLease& lease,
+                        const std::string& summary_json,
                         const std::vector<std::pair<std::string, std::string>>& sections,
                         const std::string& now) override;
-  void finish_failed(const std::string& id, const std::string& error_json,
+  bool finish_failed(const std::string& id, const JobLease& lease, const std::string& error_json,
                      const std::string& now) override;
-  bool mark_cancelled(const std::string& id, const std::string& now) override;
-  void requeue(const std::string& id, const std::string& now) override;
-  std::pair<std::vector<std::string>, int> recover(const std::string& now) override;
+  bool finish_cancelled(const std::string& id, const JobLease& lease,
+                        const std::string& now) override;
+  bool release(const std::string& id, const JobLease& lease, const std::string& now) override;
+  CancelRequest request_cancel(const std::string& id, const std::string& now) override;
+  int reap(const std::string& now) override;
+  int recover(const std::string& node, const std::string& now) override;
   DeleteResult remove(const std::string& id) override;
 
   void insert_series(const SeriesRow& series, const std::vector<JobRow>& jobs) override;
@@ -50,6 +57,7 @@ class SqliteStore final : public Store {
   std::vector<JobRow> history(const HistoryQuery& query) override;
   std::optional<std::string> result(const std::string& id, const std::string& section) override;
   std::map<std::string, std::int64_t> counts_by_status() override;
+  std::int64_t count_queued() override;
   bool ping() override;
   std::int64_t schema_version() override;
 

@@ -16,8 +16,7 @@ namespace shearbox::server {
 using json = nlohmann::json;
 
 std::unique_ptr<Store> open_store(const std::string& db, const StoreOptions& options) {
-  if (is_postgresql_url(db))
-    return std::make_unique<PgStore>(db, options.connections, options.node_lock_wait_ms);
+  if (is_postgresql_url(db)) return std::make_unique<PgStore>(db, options.connections);
   return std::make_unique<SqliteStore>(db, options.connections, options.busy_timeout_ms);
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -34,6 +35,25 @@ struct JobRow {
   std::string updated;
   std::optional<std::string> error_json, summary_json;
   std::optional<std::string> series_id;  // the series the job belongs to (migrations/004)
+  // The lease (migrations/005): the node that holds or last held the job, the fencing token of
+  // the last claim, and whether a cancellation waits for the running node to see it.
+  std::optional<std::string> lease_node;
+  std::int64_t lease_token = 0;
+  bool cancel_requested = false;
+};
+
+// What a worker holds on a job it claimed: every write it makes about the job names both, and
+// changes nothing once the lease was reaped and the job claimed again (a higher token).
+struct JobLease {
+  std::string node;
+  std::int64_t token = 0;
+};
+
+// A renewal's answer: whether the lease is still this worker's, and whether a cancellation was
+// asked for (on any node).
+struct LeaseState {
+  bool held = false;
+  bool cancel_requested = false;
 };
 
 // One row of the series table (migrations/004_series.sql) with its status from the
@@ -68,25 +88,53 @@ class Store {
 
   // --- writes (one transaction each)
   virtual void insert(const JobRow& row) = 0;
-  // queued -> running; sets started on the first attempt. False if the job is not queued.
-  virtual bool mark_running(const std::string& id, const std::string& now) = 0;
-  virtual void update_progress(const std::string& id, Stage stage, double fraction,
-                               double displacement_mm, std::optional<double> eta_s,
+
+  // --- the queue: claims, leases, fenced writes (docs/SERVICE.md "Many nodes")
+  // The oldest queued job that no live lease holds, leased to `node` for `lease_s` seconds of
+  // the database's clock, in one statement (PostgreSQL: FOR UPDATE SKIP LOCKED, so claims on
+  // many connections never wait for each other or take the same job). The row's lease_token is
+  // the new fencing token. Nullopt when nothing is waiting.
+  virtual std::optional<JobRow> claim(const std::string& node, double lease_s) = 0;
+  // Extends the lease by `lease_s` from now while the job is queued or running.
+  virtual LeaseState renew(const std::string& id, const JobLease& lease, double lease_s) = 0;
+  // Claimed queued -> running; sets started on the first attempt. False if the lease is lost
+  // or the job is no longer queued (cancelled meanwhile).
+  virtual bool mark_running(const std::string& id, const JobLease& lease,
+                            const std::string& now) = 0;
+  virtual void update_progress(const std::string& id, const JobLease& lease, Stage stage,
+                               double fraction, double displacement_mm, std::optional<double> eta_s,
                                const std::string& now) = 0;
   // running -> succeeded together with every result section, in one transaction; when the job
-  // is the last of its series to succeed, the series' envelope is written in it too.
-  virtual void finish_succeeded(const std::string& id, const std::string& summary_json,
+  // is the last of its series to succeed, the series' envelope is written in it too. False, with
+  // nothing written, when the lease is lost.
+  virtual bool finish_succeeded(const std::string& id, const JobLease& lease,
+                                const std::string& summary_json,
                                 const std::vector<std::pair<std::string, std::string>>& sections,
                                 const std::string& now) = 0;
-  virtual void finish_failed(const std::string& id, const std::string& error_json,
-                             const std::string& now) = 0;
-  // queued/running -> cancelled. False if the job had already finished (or does not exist).
-  virtual bool mark_cancelled(const std::string& id, const std::string& now) = 0;
-  // running -> queued with attempt + 1 (graceful shutdown with the requeue policy).
-  virtual void requeue(const std::string& id, const std::string& now) = 0;
-  // Start-up recovery: every job left running goes back to queued with attempt + 1. Returns the
-  // ids of all queued jobs, oldest first, and how many were recovered from running.
-  virtual std::pair<std::vector<std::string>, int> recover(const std::string& now) = 0;
+  virtual bool finish_failed(const std::string& id, const JobLease& lease,
+                             const std::string& error_json, const std::string& now) = 0;
+  // running -> cancelled by its worker (the engine stopped on a cancellation).
+  virtual bool finish_cancelled(const std::string& id, const JobLease& lease,
+                                const std::string& now) = 0;
+  // Gives the job back: running -> queued with attempt + 1 (graceful shutdown with the requeue
+  // policy); a claimed job that had not started is only freed.
+  virtual bool release(const std::string& id, const JobLease& lease, const std::string& now) = 0;
+  // A user's cancellation from any node: a queued job (claimed or not) is cancelled at once; a
+  // running one gets cancel_requested, which its node's next renewal sees.
+  enum class CancelRequest { cancelled, requested, finished, not_found };
+  virtual CancelRequest request_cancel(const std::string& id, const std::string& now) = 0;
+  // Every lease whose time has passed: running jobs go back to queued with attempt + 1, claimed
+  // queued ones are freed. Returns how many running jobs were re-queued. Any node runs it.
+  virtual int reap(const std::string& now) = 0;
+  // Start-up of node `node`: its own leases from an earlier life are given back at once (as
+  // reap, without waiting for them to expire), then reap. SQLite, one node per file, takes back
+  // every lease. Returns how many running jobs were re-queued.
+  virtual int recover(const std::string& node, const std::string& now) = 0;
+  // Calls `on_change(job_id)` whenever another node changes a job (PostgreSQL: LISTEN/NOTIFY on a
+  // connection of its own); nothing for SQLite, whose only node sees its own changes. Call it
+  // once, before the workers start; the callback runs on the store's listener thread.
+  virtual void watch(std::function<void(const std::string& job_id)> on_change) { (void)on_change; }
+
   enum class DeleteResult { deleted, not_found, not_finished, in_series };
   // A job of a series is deleted with its series only (in_series).
   virtual DeleteResult remove(const std::string& id) = 0;
@@ -110,6 +158,8 @@ class Store {
   virtual std::vector<JobRow> history(const HistoryQuery& query) = 0;
   virtual std::optional<std::string> result(const std::string& id, const std::string& section) = 0;
   virtual std::map<std::string, std::int64_t> counts_by_status() = 0;
+  // Jobs waiting, on every node (the admission limit, the queue depth): an index range count.
+  virtual std::int64_t count_queued() = 0;
   virtual bool ping() = 0;
 
   // The schema version of the database (the migration check, tests, the start-up log).
@@ -119,9 +169,6 @@ class Store {
 struct StoreOptions {
   int connections = 4;         // SQLite: query_only readers beside the writer; PostgreSQL: the pool
   int busy_timeout_ms = 5000;  // SQLite only: how long a write waits for the file's lock
-  // PostgreSQL only: how long a start waits for the node lock of a node that just died (its
-  // server notices the closed connection within moments) before refusing with DatabaseInUse.
-  int node_lock_wait_ms = 10000;
 };
 
 // A postgresql:// (or postgres://) URL opens the PostgreSQL store, anything else is a SQLite

@@ -16,7 +16,7 @@ namespace shearbox::server::detail {
 constexpr const char* kJobColumns =
     "seq, id, status, preset, label, request_json, idempotency_key, body_hash, attempt, stage, "
     "fraction, displacement_mm, eta_s, created, started, finished, updated, error_json, "
-    "summary_json, series_id";
+    "summary_json, series_id, lease_node, lease_token, cancel_requested";
 
 // The series columns with the status of the series_status view, as read_series_row reads them.
 constexpr const char* kSeriesSelect =
@@ -51,6 +51,9 @@ JobRow read_job_row(const Row& s) {
   r.error_json = s.text_or_null(17);
   r.summary_json = s.text_or_null(18);
   r.series_id = s.text_or_null(19);
+  r.lease_node = s.text_or_null(20);
+  r.lease_token = s.integer(21);
+  r.cancel_requested = s.integer(22) != 0;
   return r;
 }
 

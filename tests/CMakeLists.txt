@@ -113,6 +113,12 @@ add_test(NAME postgresql/server_crash_rounds
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/crash_rounds.sh $<TARGET_FILE:shearbox> 10)
 set_tests_properties(postgresql/server_crash_rounds PROPERTIES TIMEOUT 1200
   FIXTURES_REQUIRED postgresql ENVIRONMENT SHEARBOX_TEST_PG_URL_FILE=${_pg_state}/url)
+# Three nodes on one PostgreSQL database, SIGKILL one while it runs jobs, 20 rounds of 30 jobs:
+# every job succeeds exactly once, none is lost (issue 28).
+add_test(NAME postgresql/multi_node_crash_rounds
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/multi_node.sh $<TARGET_FILE:shearbox> 20)
+set_tests_properties(postgresql/multi_node_crash_rounds PROPERTIES TIMEOUT 1500
+  FIXTURES_REQUIRED postgresql ENVIRONMENT SHEARBOX_TEST_PG_URL_FILE=${_pg_state}/url)
 # A series by `shearbox series` and by the server: the same envelope to the last digit.
 add_test(NAME series_cli_and_server
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/series_cli.sh $<TARGET_FILE:shearbox>)

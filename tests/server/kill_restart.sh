@@ -32,7 +32,7 @@ wait "$pid" 2>/dev/null || true
 pid=""
 
 start_server "$tmp/log2"
-grep -q "database path=$logged_db .*recovered_running=1" "$tmp/log2" ||
+grep -q "database path=$logged_db " "$tmp/log2" && grep -q "recovered_running=1" "$tmp/log2" ||
   fail "the restart did not recover the running job from the same database"
 http GET "/v1/jobs/$first"
 [ "$(field status)" = succeeded ] || fail "the finished job changed: $(cat "$tmp/body")"

@@ -39,7 +39,8 @@ fail() {
 
 port=""
 start_server() {  # $1: log file. The database path comes from the environment, the rest from flags.
-  SHEARBOX_DB="$db" "$bin" serve --host 127.0.0.1 --port 0 --workers 1 >"$1" 2>&1 &
+  # One node name across restarts: a restart takes the killed server's leases back at once.
+  SHEARBOX_DB="$db" "$bin" serve --host 127.0.0.1 --port 0 --workers 1 --node test-node >"$1" 2>&1 &
   pid=$!
   port=""
   for _ in $(seq 1 200); do

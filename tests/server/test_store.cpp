@@ -4,8 +4,12 @@
 // "postgresql: ..." are PostgreSQL's own (its migration lock) and run only there.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdio>
+#include <mutex>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -66,6 +70,19 @@ std::vector<std::pair<std::string, std::string>> sections(double phi) {
   return {{"parameters", parameters.dump()}, {"curves", R"({"columns":{}})"}};
 }
 
+constexpr const char* kNode = "test-node";
+
+// Claims the next job, which must be `id`, and starts it: the lease its writes are fenced by.
+JobLease run(Store& store, const std::string& id, const char* node = kNode, double lease_s = 60.0) {
+  const std::optional<JobRow> row = store.claim(node, lease_s);
+  REQUIRE(row);
+  REQUIRE(row->id == id);
+  CHECK(row->lease_node == node);
+  const JobLease lease{node, row->lease_token};
+  REQUIRE(store.mark_running(id, lease, kT0));
+  return lease;
+}
+
 }  // namespace
 
 TEST_CASE("store: an empty database is migrated to the latest version, once") {
@@ -108,27 +125,33 @@ TEST_CASE("store: a job row reads back as it was written, doubles to the last bi
   CHECK_FALSE(got->series_id.has_value());
   CHECK_FALSE(store->get(hex_id(8)).has_value());
 
-  REQUIRE(store->mark_running(r.id, "2026-01-01T00:00:01.000Z"));
+  const JobLease lease = run(*store, r.id);
   const double third = 1.0 / 3.0, tiny = 4.9e-324, big = 1.7976931348623157e308;
-  store->update_progress(r.id, Stage::shearing, third, tiny, big, "2026-01-01T00:00:02.000Z");
+  store->update_progress(r.id, lease, Stage::shearing, third, tiny, big,
+                         "2026-01-01T00:00:02.000Z");
   const JobRow p = *store->get(r.id);
   CHECK(p.stage == "shearing");
   CHECK(p.fraction == third);  // exact: the same double, not a rounded one
   CHECK(p.displacement_mm == tiny);
   CHECK(p.eta_s == big);
-  store->update_progress(r.id, Stage::shearing, 0.5, 0.1, std::nullopt, kT0);
+  store->update_progress(r.id, lease, Stage::shearing, 0.5, 0.1, std::nullopt, kT0);
   CHECK_FALSE(store->get(r.id)->eta_s.has_value());
+  CHECK(store->get(r.id)->lease_node == kNode);
 }
 
 TEST_CASE("store: queued -> running -> succeeded stores every section in one step") {
   TestDatabase db;
   const auto store = db.open();
   store->insert(job(1));
-  CHECK(store->mark_running(hex_id(1), "2026-01-01T00:00:01.000Z"));
-  CHECK_FALSE(store->mark_running(hex_id(1), "2026-01-01T00:00:02.000Z"));  // not queued now
+  const std::optional<JobRow> claimed = store->claim(kNode, 60.0);
+  REQUIRE(claimed);
+  CHECK_FALSE(store->claim(kNode, 60.0).has_value());  // the only job is leased
+  const JobLease lease{kNode, claimed->lease_token};
+  CHECK(store->mark_running(hex_id(1), lease, "2026-01-01T00:00:01.000Z"));
+  CHECK_FALSE(store->mark_running(hex_id(1), lease, "2026-01-01T00:00:02.000Z"));  // running now
   CHECK_FALSE(store->result(hex_id(1), "parameters").has_value());
-  store->finish_succeeded(hex_id(1), R"({"peak_phi_ds_deg":30})", sections(30.0),
-                          "2026-01-01T00:00:03.000Z");
+  CHECK(store->finish_succeeded(hex_id(1), lease, R"({"peak_phi_ds_deg":30})", sections(30.0),
+                                "2026-01-01T00:00:03.000Z"));
   const JobRow r = *store->get(hex_id(1));
   CHECK(r.status == "succeeded");
   CHECK(r.started == "2026-01-01T00:00:01.000Z");
@@ -139,7 +162,9 @@ TEST_CASE("store: queued -> running -> succeeded stores every section in one ste
   CHECK(json::parse(*store->result(hex_id(1), "parameters"))["peak_phi_ds_deg"] == 30.0);
   CHECK(store->result(hex_id(1), "curves") == R"({"columns":{}})");
   CHECK_FALSE(store->result(hex_id(1), "bands").has_value());
-  CHECK_FALSE(store->mark_cancelled(hex_id(1), kT0));  // finished: stays succeeded
+  CHECK(store->request_cancel(hex_id(1), kT0) == Store::CancelRequest::finished);
+  CHECK(store->get(hex_id(1))->status == "succeeded");
+  CHECK_FALSE(store->finish_failed(hex_id(1), lease, "{}", kT0));  // ended: a second end is refused
   CHECK(store->get(hex_id(1))->status == "succeeded");
 }
 
@@ -149,42 +174,137 @@ TEST_CASE("store: failed and cancelled end a job, cancelling twice or an unknown
   store->insert(job(1));
   store->insert(job(2));
   store->insert(job(3));
-  CHECK(store->mark_running(hex_id(1), kT0));
-  store->finish_failed(hex_id(1), R"({"type":"/problems/numerical-instability"})", kT0);
+  const JobLease one = run(*store, hex_id(1));
+  CHECK(store->finish_failed(hex_id(1), one, R"({"type":"/problems/numerical-instability"})", kT0));
   CHECK(store->get(hex_id(1))->status == "failed");
   CHECK(store->get(hex_id(1))->error_json == R"({"type":"/problems/numerical-instability"})");
-  CHECK(store->mark_cancelled(hex_id(2), kT0));  // queued
-  CHECK_FALSE(store->mark_cancelled(hex_id(2), kT0));
-  CHECK(store->mark_running(hex_id(3), kT0));
-  CHECK(store->mark_cancelled(hex_id(3), kT0));  // running
-  CHECK_FALSE(store->mark_running(hex_id(3), kT0));
-  CHECK_FALSE(store->mark_cancelled(hex_id(9), kT0));
+  CHECK(store->request_cancel(hex_id(2), kT0) == Store::CancelRequest::cancelled);  // queued
+  CHECK(store->request_cancel(hex_id(2), kT0) == Store::CancelRequest::finished);
+  const JobLease three = run(*store, hex_id(3));
+  CHECK(store->request_cancel(hex_id(3), kT0) == Store::CancelRequest::requested);  // running
+  CHECK(store->get(hex_id(3))->cancel_requested);
+  const LeaseState seen = store->renew(hex_id(3), three, 60.0);  // what its node learns
+  CHECK(seen.held);
+  CHECK(seen.cancel_requested);
+  CHECK(store->finish_cancelled(hex_id(3), three, kT0));
+  CHECK_FALSE(store->mark_running(hex_id(3), three, kT0));
+  CHECK_FALSE(store->renew(hex_id(3), three, 60.0).held);  // ended: nothing to hold
+  CHECK(store->request_cancel(hex_id(9), kT0) == Store::CancelRequest::not_found);
   const auto counts = store->counts_by_status();
   CHECK(counts.at("failed") == 1);
   CHECK(counts.at("cancelled") == 2);
   CHECK(counts.count("queued") == 0);
 }
 
-TEST_CASE("store: requeue and start-up recovery put running jobs back with attempt + 1") {
+TEST_CASE("store: release and start-up recovery put running jobs back with attempt + 1") {
   TestDatabase db;
   const auto store = db.open();
   for (int k = 1; k <= 4; ++k) store->insert(job(k));
-  CHECK(store->mark_running(hex_id(1), kT0));
-  CHECK(store->mark_running(hex_id(2), kT0));
-  store->update_progress(hex_id(2), Stage::consolidating, 0.5, 0.0, 3.0, kT0);
-  store->requeue(hex_id(1), kT0);
-  store->requeue(hex_id(3), kT0);  // queued, not running: unchanged
+  const JobLease one = run(*store, hex_id(1));
+  const JobLease two = run(*store, hex_id(2));
+  store->update_progress(hex_id(2), two, Stage::consolidating, 0.5, 0.0, 3.0, kT0);
+  CHECK(store->release(hex_id(1), one, kT0));        // a graceful shutdown
+  CHECK_FALSE(store->release(hex_id(1), one, kT0));  // released: the lease is gone
   CHECK(store->get(hex_id(1))->status == "queued");
   CHECK(store->get(hex_id(1))->attempt == 2);
+  // Claimed again and given back before it started: freed, the attempt unchanged.
+  const std::optional<JobRow> again = store->claim(kNode, 60.0);
+  REQUIRE(again);
+  CHECK(again->id == hex_id(1));
+  CHECK(again->lease_token > one.token);
+  CHECK(store->release(hex_id(1), {kNode, again->lease_token}, kT0));
+  CHECK(store->get(hex_id(1))->attempt == 2);
+  REQUIRE(store->claim(kNode, 60.0)->id == hex_id(1));  // held while the node "dies"
+  CHECK(store->recover(kNode, kT0) == 1);               // job 2 was running
+  for (int k = 1; k <= 4; ++k) CHECK(store->get(hex_id(k))->status == "queued");
+  CHECK(store->count_queued() == 4);
+  const JobRow two_now = *store->get(hex_id(2));
+  CHECK(two_now.attempt == 2);
+  CHECK_FALSE(two_now.stage.has_value());
+  CHECK_FALSE(two_now.fraction.has_value());
+  CHECK_FALSE(two_now.lease_node.has_value());
+  CHECK(two_now.started == kT0);  // the first start is kept
+  CHECK(store->get(hex_id(1))->attempt == 2);
   CHECK(store->get(hex_id(3))->attempt == 1);
-  const auto [queued, recovered] = store->recover(kT0);
-  CHECK(recovered == 1);
-  CHECK(queued == std::vector<std::string>{hex_id(1), hex_id(2), hex_id(3), hex_id(4)});
-  const JobRow two = *store->get(hex_id(2));
-  CHECK(two.attempt == 2);
-  CHECK_FALSE(two.stage.has_value());
-  CHECK_FALSE(two.fraction.has_value());
-  CHECK(two.started == kT0);  // the first start is kept
+  CHECK(store->claim(kNode, 60.0)->id == hex_id(1));  // oldest first again
+}
+
+TEST_CASE("store: an expired lease is reaped, the job runs again, the old holder writes nothing") {
+  TestDatabase db;
+  const auto store = db.open();
+  store->insert(job(1));
+  const JobLease a = run(*store, hex_id(1), "node-a", 0.2);
+  CHECK(store->reap(kT0) == 0);  // not expired yet
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  CHECK(store->reap(kT0) == 1);
+  CHECK(store->get(hex_id(1))->status == "queued");
+  CHECK(store->get(hex_id(1))->attempt == 2);
+  const JobLease b = run(*store, hex_id(1), "node-b");
+  CHECK(b.token > a.token);
+  // Node a comes back (a stall, a partition) and finds its lease gone: every write is refused.
+  CHECK_FALSE(store->renew(hex_id(1), a, 60.0).held);
+  store->update_progress(hex_id(1), a, Stage::shearing, 0.9, 0.9, 1.0, kT0);
+  CHECK_FALSE(store->get(hex_id(1))->stage.has_value());
+  CHECK_FALSE(store->finish_succeeded(hex_id(1), a, "{}", sections(30.0), kT0));
+  CHECK_FALSE(store->result(hex_id(1), "parameters").has_value());
+  CHECK_FALSE(store->finish_failed(hex_id(1), a, "{}", kT0));
+  CHECK_FALSE(store->finish_cancelled(hex_id(1), a, kT0));
+  CHECK_FALSE(store->release(hex_id(1), a, kT0));
+  CHECK(store->get(hex_id(1))->status == "running");
+  // The same token from another node is not the lease either.
+  CHECK_FALSE(store->renew(hex_id(1), {"node-a", b.token}, 60.0).held);
+  CHECK(store->renew(hex_id(1), b, 60.0).held);
+  CHECK(store->finish_succeeded(hex_id(1), b, "{}", sections(31.0), kT0));
+  const JobRow done = *store->get(hex_id(1));
+  CHECK(done.status == "succeeded");
+  CHECK(done.lease_node == "node-b");
+  CHECK(json::parse(*store->result(hex_id(1), "parameters"))["peak_phi_ds_deg"] == 31.0);
+  CHECK(store->reap(kT0) == 0);  // an ended job is never reaped
+}
+
+TEST_CASE("store: a job whose node died after a cancellation was asked for ends cancelled") {
+  TestDatabase db;
+  const auto store = db.open();
+  store->insert(job(1));
+  const JobLease a = run(*store, hex_id(1), "node-a", 0.2);
+  CHECK(store->request_cancel(hex_id(1), kT0) == Store::CancelRequest::requested);
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  CHECK(store->reap(kT0) == 0);  // not re-queued
+  CHECK(store->get(hex_id(1))->status == "cancelled");
+  CHECK_FALSE(store->claim(kNode, 60.0).has_value());
+  CHECK_FALSE(store->finish_succeeded(hex_id(1), a, "{}", sections(30.0), kT0));
+}
+
+TEST_CASE("store: claims on many threads take every job exactly once, oldest first") {
+  TestDatabase db;
+  const auto store = db.open(4);
+  constexpr int kJobs = 60, kThreads = 6;
+  for (int k = 0; k < kJobs; ++k) store->insert(job(k));
+  std::mutex m;
+  std::vector<std::string> claimed;
+  std::atomic<int> errors{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t)
+    threads.emplace_back([&, t] {
+      try {
+        const std::string node = "node-" + std::to_string(t);
+        std::int64_t last_seq = 0;
+        while (const std::optional<JobRow> row = store->claim(node, 60.0)) {
+          if (row->seq <= last_seq) ++errors;  // each claim takes an older-first job
+          last_seq = row->seq;
+          std::lock_guard lock(m);
+          claimed.push_back(row->id);
+        }
+      } catch (const std::exception& e) {
+        MESSAGE(e.what());
+        ++errors;
+      }
+    });
+  for (std::thread& th : threads) th.join();
+  CHECK(errors == 0);
+  std::sort(claimed.begin(), claimed.end());
+  CHECK(claimed.size() == kJobs);
+  CHECK(std::adjacent_find(claimed.begin(), claimed.end()) == claimed.end());  // no job twice
 }
 
 TEST_CASE("store: deletion of a job: unknown, unfinished, in a series, deleted with its results") {
@@ -193,9 +313,9 @@ TEST_CASE("store: deletion of a job: unknown, unfinished, in a series, deleted w
   store->insert(job(1));
   CHECK(store->remove(hex_id(9)) == Store::DeleteResult::not_found);
   CHECK(store->remove(hex_id(1)) == Store::DeleteResult::not_finished);
-  CHECK(store->mark_running(hex_id(1), kT0));
+  const JobLease lease = run(*store, hex_id(1));
   CHECK(store->remove(hex_id(1)) == Store::DeleteResult::not_finished);
-  store->finish_succeeded(hex_id(1), "{}", sections(30.0), kT0);
+  CHECK(store->finish_succeeded(hex_id(1), lease, "{}", sections(30.0), kT0));
   CHECK(store->remove(hex_id(1)) == Store::DeleteResult::deleted);
   CHECK_FALSE(store->get(hex_id(1)).has_value());
   CHECK_FALSE(store->result(hex_id(1), "parameters").has_value());
@@ -204,7 +324,7 @@ TEST_CASE("store: deletion of a job: unknown, unfinished, in a series, deleted w
   JobRow member = job(2);
   member.series_id = s.id;
   store->insert_series(s, {member});
-  CHECK(store->mark_cancelled(member.id, kT0));
+  CHECK(store->request_cancel(member.id, kT0) == Store::CancelRequest::cancelled);
   CHECK(store->remove(member.id) == Store::DeleteResult::in_series);
 }
 
@@ -232,7 +352,7 @@ TEST_CASE("store: history is newest first, filtered, and pages by seq without re
     r.label = std::string(k < 3 ? "early" : "late");
     store->insert(r);
   }
-  CHECK(store->mark_cancelled(hex_id(4), kT0));
+  CHECK(store->request_cancel(hex_id(4), kT0) == Store::CancelRequest::cancelled);
   HistoryQuery all;
   all.limit = 3;
   std::vector<JobRow> page = store->history(all);
@@ -306,14 +426,14 @@ TEST_CASE("store: the series' status follows its jobs and the last success write
   std::vector<JobRow> jobs = {job(1), job(2), job(3)};
   for (JobRow& j : jobs) j.series_id = s.id;
   store->insert_series(s, jobs);
-  CHECK(store->mark_running(hex_id(1), kT0));
+  const JobLease one = run(*store, hex_id(1));
   CHECK(store->get_series(s.id)->status == "running");
-  store->finish_succeeded(hex_id(1), "{}", sections(30.0), kT0);
-  CHECK(store->mark_running(hex_id(2), kT0));
-  store->finish_succeeded(hex_id(2), "{}", sections(31.0), kT0);
+  CHECK(store->finish_succeeded(hex_id(1), one, "{}", sections(30.0), kT0));
+  const JobLease two = run(*store, hex_id(2));
+  CHECK(store->finish_succeeded(hex_id(2), two, "{}", sections(31.0), kT0));
   CHECK_FALSE(store->get_series(s.id)->envelope_json.has_value());  // one to go
-  CHECK(store->mark_running(hex_id(3), kT0));
-  store->finish_succeeded(hex_id(3), "{}", sections(32.0), kT0);
+  const JobLease three = run(*store, hex_id(3));
+  CHECK(store->finish_succeeded(hex_id(3), three, "{}", sections(32.0), kT0));
   const SeriesRow done = *store->get_series(s.id);
   CHECK(done.status == "succeeded");
   REQUIRE(done.envelope_json.has_value());
@@ -340,8 +460,8 @@ TEST_CASE("store: a failed job fails its series, series history filters and page
     for (JobRow& j : jobs) j.series_id = s.id;
     store->insert_series(s, jobs);
   }
-  CHECK(store->mark_running(hex_id(1), kT0));
-  store->finish_failed(hex_id(1), "{}", kT0);
+  const JobLease one = run(*store, hex_id(1));
+  CHECK(store->finish_failed(hex_id(1), one, "{}", kT0));
   CHECK(store->get_series(hex_id(0))->status == "failed");
   HistoryQuery q;
   q.limit = 1;
@@ -373,10 +493,19 @@ TEST_CASE("store: readers and writers on many threads at once") {
         for (int k = 0; k < kJobs; ++k) {
           const int n = t * 100 + k;
           store->insert(job(n));
-          if (!store->mark_running(hex_id(n), kT0)) ++errors;
-          store->update_progress(hex_id(n), Stage::shearing, 0.5, 0.1, 1.0, kT0);
-          store->finish_succeeded(hex_id(n), "{}", sections(30.0), kT0);
-          if (store->get(hex_id(n))->status != "succeeded") ++errors;
+          // This thread's claim may take another thread's job: each has inserted one more
+          // than it claimed, so one is free for it (a few tries for PostgreSQL's snapshots).
+          std::optional<JobRow> row;
+          for (int tries = 0; !row && tries < 100; ++tries) row = store->claim(kNode, 60.0);
+          if (!row) {
+            ++errors;
+            continue;
+          }
+          const JobLease lease{kNode, row->lease_token};
+          if (!store->mark_running(row->id, lease, kT0)) ++errors;
+          store->update_progress(row->id, lease, Stage::shearing, 0.5, 0.1, 1.0, kT0);
+          if (!store->finish_succeeded(row->id, lease, "{}", sections(30.0), kT0)) ++errors;
+          if (store->get(row->id)->status != "succeeded") ++errors;
           HistoryQuery q;
           q.limit = 5;
           if (store->history(q).empty()) ++errors;
@@ -427,15 +556,55 @@ TEST_CASE("postgresql: a database newer than the binary is refused and left unch
         latest_schema_version() + 1);
 }
 
-TEST_CASE("postgresql: a second node on the database is refused while the first holds it") {
+TEST_CASE("postgresql: a node's start takes back its own leases, not another live node's") {
   TestDatabase db;
   REQUIRE(db.postgresql());
-  auto first = db.open();
-  CHECK_THROWS_AS(open_store(db.db(), {.connections = 1, .node_lock_wait_ms = 300}), DatabaseInUse);
-  first->insert(job(1));  // the first one is unharmed
-  first.reset();          // stopped (or died): its lock goes with its connection
-  const auto second = open_store(db.db(), {.connections = 1, .node_lock_wait_ms = 300});
-  CHECK(second->get(hex_id(1)).has_value());
+  const auto a = db.open();
+  const auto b = db.open();  // a second node on the same database
+  a->insert(job(1));
+  a->insert(job(2));
+  run(*a, hex_id(1), "node-a");
+  run(*b, hex_id(2), "node-b");
+  CHECK(a->recover("node-a", kT0) == 1);  // node-a restarted under its name
+  CHECK(a->get(hex_id(1))->status == "queued");
+  CHECK(a->get(hex_id(2))->status == "running");  // node-b's job is left alone
+}
+
+TEST_CASE("postgresql: a node hears another node's changes (LISTEN/NOTIFY)") {
+  TestDatabase db;
+  REQUIRE(db.postgresql());
+  const auto listener = db.open();
+  const auto other = db.open();
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<std::string> heard;
+  listener->watch([&](const std::string& id) {
+    std::lock_guard lock(m);
+    heard.push_back(id);
+    cv.notify_all();
+  });
+  const auto heard_id = [&](const std::string& id) {
+    std::unique_lock lock(m);
+    return cv.wait_for(lock, std::chrono::seconds(10),
+                       [&] { return std::find(heard.begin(), heard.end(), id) != heard.end(); });
+  };
+  // The listener is up once it announces itself with an empty id.
+  REQUIRE(heard_id(""));
+  other->insert(job(1));
+  CHECK(heard_id(hex_id(1)));
+  {
+    std::lock_guard lock(m);
+    heard.clear();
+  }
+  const JobLease lease = run(*other, hex_id(1), "node-b");
+  CHECK(heard_id(hex_id(1)));  // queued -> running
+  {
+    std::lock_guard lock(m);
+    heard.clear();
+  }
+  CHECK(other->request_cancel(hex_id(1), kT0) == Store::CancelRequest::requested);
+  CHECK(heard_id(hex_id(1)));  // the cancellation, for the node that runs the job
+  CHECK(other->finish_cancelled(hex_id(1), lease, kT0));
 }
 
 TEST_CASE(
