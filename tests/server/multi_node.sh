@@ -59,7 +59,33 @@ http GET /v1/health
 [ "$(field kind)" = postgresql ] || fail "/v1/health names the database $(field kind)"
 [ "$(field node)" = node0 ] || fail "/v1/health of node0 names the node $(field node)"
 
-all=()
+# Across nodes, before the rounds: a long-poll on one node wakes when another node starts the
+# job, and a cancellation sent to one node stops the job another node runs.
+long='{"preset":"D","specimen":{"box_length_mm":22,"box_height_mm":14},"test":{"max_displacement_mm":3}}'
+on 0
+http POST /v1/jobs "$long"
+[ "$HTTP_STATUS" = 201 ] || fail "submit of the long job answered $HTTP_STATUS"
+long_id=$(field id)
+on 1
+http GET "/v1/jobs/$long_id?wait_s=30"
+[ "$(field status)" = running ] || fail "the long-poll on node1 ended with status $(field status)"
+holder=$(field node)
+for k in 0 1 2; do [ "${names[$k]}" = "$holder" ] && other=$(((k + 1) % 3)); done
+[ -n "${other:-}" ] || fail "the long job runs on an unknown node '$holder'"
+on "$other"
+http POST "/v1/jobs/$long_id/cancel"
+[ "$HTTP_STATUS" = 202 ] || fail "cancel on ${names[$other]} answered $HTTP_STATUS"
+grep -q '"cancel_requested": true' "$tmp/body" || fail "the cancel answer does not say cancel_requested"
+for _ in 1 2 3 4 5 6; do  # each long-poll ends at a change of status or stage
+  http GET "/v1/jobs/$long_id?wait_s=30"
+  [ "$(field status)" = cancelled ] && break
+done
+[ "$(field status)" = cancelled ] || fail "a cancel sent to ${names[$other]} did not stop the job on $holder: $(field status)"
+grep -q "job_id=$long_id transition=running->cancelled" "$tmp/log-$holder" ||
+  fail "$holder did not log the cancellation of $long_id"
+echo "cross-node: long-poll woke on node1; a cancel sent to ${names[$other]} stopped the job on $holder"
+
+all=("$long_id")
 killed_nodes=()
 for round in $(seq 1 "$rounds"); do
   ids=()
@@ -85,8 +111,8 @@ for round in $(seq 1 "$rounds"); do
       # round; a job that ended in between sends us round again.
       kill -STOP "${pids[$victim]}"
       for id in $(grep -o 'job_id=[0-9a-f]* transition=queued->running' "$vlog" | sed 's/job_id=//; s/ .*//'); do
-        # A run dropped in an earlier round (its lease lost) is not running either.
-        grep -q "job_id=$id \(transition=running->succeeded\|lease_lost=true\)" "$vlog" ||
+        # A run cancelled or dropped (its lease lost) earlier is not running either.
+        grep -q "job_id=$id \(transition=running->succeeded\|transition=running->cancelled\|lease_lost=true\)" "$vlog" ||
           running="$running $id"
       done
       [ -n "$running" ] && break
@@ -176,4 +202,4 @@ for k in 0 1 2; do
   wait "${pids[$k]}" || fail "node ${names[$k]} exited with an error on SIGTERM"
   pids[$k]=""
 done
-echo "multi_node: ok ($rounds rounds, $total jobs, each succeeded exactly once, none lost)"
+echo "multi_node: ok ($rounds rounds, $total jobs (one cancelled across nodes, the rest succeeded exactly once), none lost)"
