@@ -14,10 +14,11 @@
 #   - the job the victim was running ran again with attempt 2 or more (a killed node's job
 #     elsewhere; a stalled node logs that it lost the lease and dropped its run).
 # Loopback only; only the servers this script started are signalled, by pid; every wait has a
-# deadline. Usage: multi_node.sh path/to/shearbox [ROUNDS] (needs SHEARBOX_TEST_PG_URL_FILE)
+# deadline. Usage: multi_node.sh path/to/shearbox [ROUNDS] (needs SHEARBOX_TEST_PG_URL_FILE);
+# SHEARBOX_MULTI_NODE_ROUNDS overrides ROUNDS (.ci/run's sanitizer suite runs fewer).
 set -euo pipefail
 bin=${1:?usage: multi_node.sh path/to/shearbox [ROUNDS]}
-rounds=${2:-20}
+rounds=${SHEARBOX_MULTI_NODE_ROUNDS:-${2:-20}}
 [ -n "${SHEARBOX_TEST_PG_URL_FILE:-}" ] || { echo "multi_node: needs SHEARBOX_TEST_PG_URL_FILE" >&2; exit 1; }
 # shellcheck source=server_lib.sh
 source "$(dirname "$0")/server_lib.sh"
