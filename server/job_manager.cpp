@@ -137,9 +137,9 @@ void JobManager::cancel_rest_of_series(const std::string& failed_id) {
 JobManager::CancelResult JobManager::cancel(const std::string& id) {
   {
     std::lock_guard lock(mutex_);
-    if (const auto it = held_.find(id); it != held_.end() && it->second.live.status == "running") {
-      it->second.live.cancel_requested = true;
-      it->second.cancel->store(true);
+    if (const auto it = held_.find(id); it != held_.end() && it->second->live.status == "running") {
+      it->second->live.cancel_requested = true;
+      it->second->cancel = true;
     }
   }
   // In the database too: a queued job (claimed here or not) ends at once, a running one is
@@ -153,7 +153,7 @@ JobManager::CancelResult JobManager::cancel(const std::string& id) {
       {
         std::lock_guard lock(mutex_);
         // A job claimed here and waiting for cores: its worker drops it.
-        if (const auto it = held_.find(id); it != held_.end()) it->second.cancel->store(true);
+        if (const auto it = held_.find(id); it != held_.end()) it->second->cancel = true;
       }
       cores_cv_.notify_all();
       changed(id);
@@ -172,13 +172,13 @@ std::optional<LiveJob> JobManager::live(const std::string& id) const {
   std::lock_guard lock(mutex_);
   const auto it = held_.find(id);
   if (it == held_.end()) return std::nullopt;
-  return it->second.live;
+  return it->second->live;
 }
 
 std::map<std::string, LiveJob> JobManager::live_all() const {
   std::lock_guard lock(mutex_);
   std::map<std::string, LiveJob> out;
-  for (const auto& [id, h] : held_) out.emplace(id, h.live);
+  for (const auto& [id, h] : held_) out.emplace(id, h->live);
   return out;
 }
 
@@ -222,15 +222,16 @@ std::size_t JobManager::queue_depth() const {
 
 int JobManager::running() const {
   std::lock_guard lock(mutex_);
-  return static_cast<int>(std::count_if(
-      held_.begin(), held_.end(), [](const auto& h) { return h.second.live.status == "running"; }));
+  return static_cast<int>(std::count_if(held_.begin(), held_.end(), [](const auto& h) {
+    return h.second->live.status == "running";
+  }));
 }
 
 std::vector<std::string> JobManager::running_ids() const {
   std::lock_guard lock(mutex_);
   std::vector<std::string> ids;
   for (const auto& [id, h] : held_)
-    if (h.live.status == "running") ids.push_back(id);
+    if (h->live.status == "running") ids.push_back(id);
   return ids;
 }
 
@@ -240,7 +241,7 @@ void JobManager::shutdown() {
     if (stopping_ && threads_.empty() && !renewer_.joinable()) return;
     stopping_ = true;
     if (config_.shutdown == ShutdownPolicy::requeue)
-      for (auto& [id, h] : held_) h.cancel->store(true);
+      for (auto& [id, h] : held_) h->cancel = true;
   }
   work_cv_.notify_all();
   changed_cv_.notify_all();
@@ -254,6 +255,7 @@ void JobManager::shutdown() {
   }
   renew_cv_.notify_all();
   if (renewer_.joinable()) renewer_.join();
+  store_.watch({});  // the store outlives this manager: its listener must not call into it
 }
 
 }  // namespace shearbox::server

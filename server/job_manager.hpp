@@ -133,17 +133,24 @@ class JobManager {
   // become the stored ones.
   std::optional<SubmitResult> replay_of(JobRow& row);
   std::optional<SubmitResult> replay_of(SeriesRow& series, std::vector<JobRow>& jobs);
-  // What this node holds of a job it claimed.
+  // What this node holds of a job it claimed: one per claim. A node can claim a job again while
+  // an earlier worker of its own still runs it under a lease that was reaped; each worker keeps
+  // its own Held, and held_ names the newest.
   struct Held {
-    LiveJob live;
+    LiveJob live;  // live and lost under mutex_
     JobLease lease;
-    std::shared_ptr<std::atomic<bool>> cancel = std::make_shared<std::atomic<bool>>(false);
+    std::atomic<bool> cancel{false};
     bool lost = false;  // a renewal found the lease gone: write nothing more
   };
+  using HeldPtr = std::shared_ptr<Held>;
   void work();
   // Waits for the ticket's turn, then for a job, and claims it (the turn stays with the caller);
   // nullopt once the manager stops, with the turn passed on.
-  std::optional<JobRow> claim_in_turn(std::uint64_t ticket);
+  struct Claimed {
+    JobRow row;
+    HeldPtr held;
+  };
+  std::optional<Claimed> claim_in_turn(std::uint64_t ticket);
   void pass_turn(std::uint64_t ticket);
   // Renews every held lease every third of lease_s (or at once when poked), passes on
   // cancellations from other nodes, and reaps expired leases.
@@ -154,7 +161,7 @@ class JobManager {
   // After a job of a series has failed: the series cannot give an envelope, so its other
   // queued or running jobs are cancelled (docs/SERVICE.md "Series").
   void cancel_rest_of_series(const std::string& failed_id);
-  void run_one(const JobRow& row, std::uint64_t ticket);
+  void run_one(const JobRow& row, Held& held, std::uint64_t ticket);
   // The steps of run_one. A claimed job: its spec and the cores it takes, or the problem of a
   // stored spec that no longer validates.
   struct Claim {
@@ -165,12 +172,12 @@ class JobManager {
   Claim load_job(const JobRow& row) const;
   // Marks the job running in the database and in memory; false when it was cancelled meanwhile
   // or the lease was lost.
-  bool start_running(const JobRow& row, const JobLease& lease);
+  bool start_running(const JobRow& row, Held& held);
   // How the run ended: failed with a problem document; stopped (cancelled, requeued by a
   // shutdown, or the lease lost); succeeded, with every result section and the summary in one
   // transaction. Each is fenced by the lease.
   void store_failure(const std::string& id, const JobLease& lease, const nlohmann::json& problem);
-  void store_stopped(const std::string& id, const JobLease& lease, std::int64_t attempt);
+  void store_stopped(const std::string& id, Held& held, std::int64_t attempt);
   void store_success(const std::string& id, const JobLease& lease, const JobOutput& out,
                      std::chrono::steady_clock::time_point t0);
   // Waits for `cores` free cores while holding the turn (false if the manager stops or the job
@@ -189,7 +196,7 @@ class JobManager {
   mutable std::condition_variable changed_cv_;  // a job's status or stage changed (generation_)
   std::condition_variable renew_cv_;            // poke the renewer (a cancellation announced)
   std::uint64_t generation_ = 0;                // bumped by every change
-  std::map<std::string, Held> held_;            // the jobs this node claimed
+  std::map<std::string, HeldPtr> held_;         // the jobs this node claimed, the newest claim
   bool stopping_ = false, renewer_stopping_ = false, renew_now_ = false;
   // Core budget: tickets are handed out as workers go for a job and served in that order.
   int free_cores_ = 0;

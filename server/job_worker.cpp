@@ -45,22 +45,24 @@ void JobManager::work() {
       std::lock_guard lock(mutex_);
       ticket = next_ticket_++;
     }
-    const std::optional<JobRow> row = claim_in_turn(ticket);
-    if (!row) break;
+    const std::optional<Claimed> claimed = claim_in_turn(ticket);
+    if (!claimed) break;
+    const std::string& id = claimed->row.id;
     try {
-      run_one(*row, ticket);
-      cancel_rest_of_series(row->id);
+      run_one(claimed->row, *claimed->held, ticket);
+      cancel_rest_of_series(id);
     } catch (const std::exception& e) {
       // Only the database can throw here (a disk error, a lost server); the job stays as the
       // database has it, and its lease expires if it was running.
-      spdlog::error("job job_id={} worker_error=\"{}\"", row->id, e.what());
+      spdlog::error("job job_id={} worker_error=\"{}\"", id, e.what());
       pass_turn(ticket);
     }
     {
       std::lock_guard lock(mutex_);
-      held_.erase(row->id);
+      if (const auto it = held_.find(id); it != held_.end() && it->second == claimed->held)
+        held_.erase(it);  // only this worker's own claim
     }
-    changed(row->id);
+    changed(id);
   }
   --alive_;
 }
@@ -74,7 +76,7 @@ void JobManager::pass_turn(std::uint64_t ticket) {
   cores_cv_.notify_all();
 }
 
-std::optional<JobRow> JobManager::claim_in_turn(std::uint64_t ticket) {
+std::optional<JobManager::Claimed> JobManager::claim_in_turn(std::uint64_t ticket) {
   {
     std::unique_lock lock(mutex_);
     cores_cv_.wait(lock, [&] { return stopping_ || serving_ticket_ == ticket; });
@@ -83,7 +85,10 @@ std::optional<JobRow> JobManager::claim_in_turn(std::uint64_t ticket) {
   for (;;) {
     std::uint64_t generation = 0;
     {
-      std::lock_guard lock(mutex_);
+      // Not while every core is taken: the claimed job would wait here, leased, while an idle
+      // node could run it.
+      std::unique_lock lock(mutex_);
+      cores_cv_.wait(lock, [&] { return stopping_ || free_cores_ > 0; });
       generation = generation_;
       if (stopping_) break;
     }
@@ -94,11 +99,17 @@ std::optional<JobRow> JobManager::claim_in_turn(std::uint64_t ticket) {
       spdlog::warn("claim_failed=\"{}\"", e.what());  // the database is away: try again later
     }
     if (row) {
+      auto held = std::make_shared<Held>();
+      held->live.status = "queued";
+      held->lease = {config_.node, row->lease_token};
       std::lock_guard lock(mutex_);
-      Held& h = held_[row->id];
-      h.live.status = "queued";
-      h.lease = {config_.node, row->lease_token};
-      return row;
+      HeldPtr& slot = held_[row->id];
+      if (slot) {  // an earlier claim of ours whose lease was reaped: it writes nothing more
+        slot->lost = true;
+        slot->cancel = true;
+      }
+      slot = held;
+      return Claimed{std::move(*row), held};
     }
     std::unique_lock lock(mutex_);
     work_cv_.wait_for(lock, poll, [&] { return stopping_ || generation_ != generation; });
@@ -121,35 +132,33 @@ void JobManager::renew_loop() {
 }
 
 void JobManager::renew_all() {
-  std::vector<std::pair<std::string, JobLease>> leases;
+  std::vector<std::pair<std::string, HeldPtr>> held;
   {
     std::lock_guard lock(mutex_);
     for (const auto& [id, h] : held_)
-      if (!h.lost) leases.emplace_back(id, h.lease);
+      if (!h->lost) held.emplace_back(id, h);
   }
-  for (const auto& [id, lease] : leases) {
+  for (const auto& [id, h] : held) {
     LeaseState state;
     try {
-      state = store_.renew(id, lease, config_.lease_s);
+      state = store_.renew(id, h->lease, config_.lease_s);
     } catch (const std::exception& e) {
       spdlog::warn("job job_id={} lease_renewal_failed=\"{}\"", id, e.what());
       continue;  // the database is away: the lease may yet hold, and writes are fenced anyway
     }
     std::lock_guard lock(mutex_);
-    const auto it = held_.find(id);
-    if (it == held_.end()) continue;
     if (!state.held) {
-      it->second.lost = true;
-      it->second.cancel->store(true);
-    } else if (state.cancel_requested && it->second.live.status == "running") {
-      it->second.live.cancel_requested = true;
-      it->second.cancel->store(true);
+      h->lost = true;
+      h->cancel = true;
+    } else if (state.cancel_requested && h->live.status == "running") {
+      h->live.cancel_requested = true;
+      h->cancel = true;
     }
   }
   cores_cv_.notify_all();  // a job waiting for cores may have been cancelled
   try {
     if (const int n = store_.reap(now_rfc3339()); n > 0) {
-      spdlog::info("reaped_expired_leases={} transition=running->queued", n);
+      spdlog::info("reaped_expired_leases={}", n);
       changed("");
     }
   } catch (const std::exception& e) {
@@ -190,11 +199,11 @@ JobManager::Claim JobManager::load_job(const JobRow& row) const {
   return c;
 }
 
-bool JobManager::start_running(const JobRow& row, const JobLease& lease) {
-  if (!store_.mark_running(row.id, lease, now_rfc3339())) return false;
+bool JobManager::start_running(const JobRow& row, Held& held) {
+  if (!store_.mark_running(row.id, held.lease, now_rfc3339())) return false;
   {
     std::lock_guard lock(mutex_);
-    held_[row.id].live.status = "running";
+    held.live.status = "running";
   }
   changed(row.id);
   spdlog::info("job job_id={} transition=queued->running attempt={} node={}", row.id, row.attempt,
@@ -208,13 +217,14 @@ void JobManager::store_failure(const std::string& id, const JobLease& lease, con
   metrics_.observe_run("failed", 0.0, 0.0);
 }
 
-void JobManager::store_stopped(const std::string& id, const JobLease& lease, std::int64_t attempt) {
+void JobManager::store_stopped(const std::string& id, Held& held, std::int64_t attempt) {
   bool by_user = false, lost = false;
   {
     std::lock_guard lock(mutex_);
-    by_user = held_[id].live.cancel_requested;
-    lost = held_[id].lost;
+    by_user = held.live.cancel_requested;
+    lost = held.lost;
   }
+  const JobLease& lease = held.lease;
   if (lost) {
     // Another node re-queued the job when this lease expired (a stall, a partition) and may run
     // it already: nothing of this run is written.
@@ -223,10 +233,11 @@ void JobManager::store_stopped(const std::string& id, const JobLease& lease, std
     store_.finish_cancelled(id, lease, now_rfc3339());
     metrics_.observe_run("cancelled", 0.0, 0.0);
     spdlog::info("job job_id={} transition=running->cancelled", id);
-  } else {
-    store_.release(id, lease, now_rfc3339());
-    spdlog::info("job job_id={} transition=running->queued reason=shutdown attempt={}", id,
-                 attempt + 1);
+  } else if (store_.release(id, lease, now_rfc3339())) {
+    // A cancellation asked on another node and not yet seen here ends it cancelled instead.
+    const std::optional<JobRow> now = store_.get(id);
+    spdlog::info("job job_id={} transition=running->{} reason=shutdown attempt={}", id,
+                 now ? now->status : "-", now ? now->attempt : attempt + 1);
   }
 }
 
@@ -254,21 +265,15 @@ void JobManager::store_success(const std::string& id, const JobLease& lease, con
                config_.node);
 }
 
-void JobManager::run_one(const JobRow& row, std::uint64_t ticket) {
+void JobManager::run_one(const JobRow& row, Held& held, std::uint64_t ticket) {
   const std::string& id = row.id;
   const Claim claim = load_job(row);
-  JobLease lease;
-  std::shared_ptr<std::atomic<bool>> cancel;
-  {
-    std::lock_guard lock(mutex_);
-    lease = held_[id].lease;
-    cancel = held_[id].cancel;
-  }
-  if (!acquire_cores(ticket, claim.cores, *cancel)) {
+  const JobLease lease = held.lease;  // set at the claim, never changed
+  if (!acquire_cores(ticket, claim.cores, held.cancel)) {
     bool lost = false, stopping = false;
     {
       std::lock_guard lock(mutex_);
-      lost = held_[id].lost;
+      lost = held.lost;
       stopping = stopping_;
     }
     // Stopping: the claimed job goes back to the queue untouched. Otherwise it was cancelled
@@ -283,7 +288,7 @@ void JobManager::run_one(const JobRow& row, std::uint64_t ticket) {
       if (n > 0) m.release_cores(n);
     }
   } cores{*this, claim.cores};
-  if (!start_running(row, lease)) return;  // cancelled meanwhile, or the lease lost
+  if (!start_running(row, held)) return;  // cancelled meanwhile, or the lease lost
   const JobSpec& spec = claim.spec;
   const Clock::time_point t0 = Clock::now();
 
@@ -296,7 +301,7 @@ void JobManager::run_one(const JobRow& row, std::uint64_t ticket) {
   Clock::time_point last_write = t0 - std::chrono::hours(1);
   std::optional<Stage> last_written_stage;
   RunControl control;
-  control.cancel = cancel.get();
+  control.cancel = &held.cancel;
   control.max_particle_steps = config_.limits.run_budget();
   std::optional<Stage> shown_stage;
   double shown_fraction = 0.0;
@@ -321,7 +326,7 @@ void JobManager::run_one(const JobRow& row, std::uint64_t ticket) {
     bool stage_changed = false;
     {
       std::lock_guard lock(mutex_);
-      LiveJob& live = held_[id].live;
+      LiveJob& live = held.live;
       stage_changed = live.stage != stage;
       live.stage = std::string(stage);
       live.fraction = p.fraction;
@@ -358,7 +363,7 @@ void JobManager::run_one(const JobRow& row, std::uint64_t ticket) {
     spdlog::error("job job_id={} transition=running->failed detail=\"{}\"", id, e.what());
     return;
   }
-  if (!out) return store_stopped(id, lease, row.attempt);
+  if (!out) return store_stopped(id, held, row.attempt);
   store_success(id, lease, *out, t0);
 }
 

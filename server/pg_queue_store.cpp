@@ -36,30 +36,43 @@ bool fenced(PgConnection& c, const char* sql, const std::string& id, const JobLe
   return changed;
 }
 
+// Where a running job goes when its lease is taken back (reaped, recovered, released): back to
+// the queue with attempt + 1, or to cancelled if a cancellation was asked for meanwhile. One
+// statement: a row that a request_cancel held locked is re-read after its commit (READ
+// COMMITTED re-evaluates the row it waited for), so that cancellation is never lost.
+#define SHEARBOX_TAKE_BACK(now)                                                              \
+  "status = CASE WHEN cancel_requested = 1 THEN 'cancelled' ELSE 'queued' END, "             \
+  "attempt = attempt + CASE WHEN cancel_requested = 1 THEN 0 ELSE 1 END, "                   \
+  "finished = CASE WHEN cancel_requested = 1 THEN " now " ELSE finished END, updated = " now \
+  ", stage = CASE WHEN cancel_requested = 1 THEN stage END, "                                \
+  "fraction = CASE WHEN cancel_requested = 1 THEN fraction END, "                            \
+  "displacement_mm = CASE WHEN cancel_requested = 1 THEN displacement_mm END, "              \
+  "eta_s = NULL, lease_expires = NULL, "                                                     \
+  "lease_node = CASE WHEN cancel_requested = 1 THEN lease_node END"
+
 // The reaper's statements (reap and recover), in the caller's transaction; `who` selects the
-// leases to take back, with $2 free for it. Returns how many running jobs were re-queued.
-int take_back_leases(PgConnection& c, const std::string& who, const std::string& now,
-                     const std::optional<std::string>& node) {
-  // A running job whose cancellation had been asked for ends cancelled, not run again.
-  const std::string cancelled =
-      "UPDATE jobs SET status = 'cancelled', finished = $1, updated = $1, eta_s = NULL, "
-      "lease_expires = NULL WHERE status = 'running' AND cancel_requested = 1 AND " +
-      who + " RETURNING id";
-  const std::string requeued =
-      "UPDATE jobs SET status = 'queued', attempt = attempt + 1, updated = $1, stage = NULL, "
-      "fraction = NULL, displacement_mm = NULL, eta_s = NULL, lease_node = NULL, "
-      "lease_expires = NULL WHERE status = 'running' AND " +
-      who + " RETURNING id";
+// leases to take back, with $2 free for it. Returns how many jobs changed, and how many of them
+// were running jobs put back in the queue.
+struct TakenBack {
+  int changed = 0, requeued = 0;
+};
+TakenBack take_back_leases(PgConnection& c, const std::string& who, const std::string& now,
+                           const std::optional<std::string>& node) {
+  const std::string running =
+      "UPDATE jobs SET " SHEARBOX_TAKE_BACK("$1") " WHERE status = 'running' AND " + who +
+      " RETURNING id, status";
   const std::string freed =
       "UPDATE jobs SET lease_node = NULL, lease_expires = NULL, updated = $1 WHERE status = "
-      "'queued' AND "
-      "lease_node IS NOT NULL AND " +
-      who + " RETURNING id";
-  int n = 0;
-  for (const std::string* sql : {&cancelled, &requeued, &freed}) {
+      "'queued' AND lease_node IS NOT NULL AND " +
+      who + " RETURNING id, status";
+  TakenBack n;
+  for (const std::string* sql : {&running, &freed}) {
     const PgResult r = c.run(sql->c_str(), now, node);
-    for (int i = 0; i < r.rows(); ++i) notify(c, r.text(i, 0));
-    if (sql == &requeued) n = r.rows();
+    for (int i = 0; i < r.rows(); ++i) {
+      notify(c, r.text(i, 0));
+      ++n.changed;
+      if (sql == &running && r.text(i, 1) == "queued") ++n.requeued;
+    }
   }
   return n;
 }
@@ -92,11 +105,15 @@ LeaseState PgStore::renew(const std::string& id, const JobLease& lease_, double 
 
 bool PgStore::mark_running(const std::string& id, const JobLease& lease_, const std::string& now) {
   Lease c = lease();
-  return fenced(*c,
-                "UPDATE jobs SET status = 'running', started = coalesce(started, $4), "
-                "updated = $4, stage = NULL, fraction = NULL, displacement_mm = NULL, "
-                "eta_s = NULL" SHEARBOX_FENCE " AND status = 'queued'",
-                id, lease_, now);
+  PgTransaction tx(*c);  // the announcement in the change's transaction
+  const bool changed =
+      fenced(*c,
+             "UPDATE jobs SET status = 'running', started = coalesce(started, $4), "
+             "updated = $4, stage = NULL, fraction = NULL, displacement_mm = NULL, "
+             "eta_s = NULL" SHEARBOX_FENCE " AND status = 'queued'",
+             id, lease_, now);
+  tx.commit();
+  return changed;
 }
 
 void PgStore::update_progress(const std::string& id, const JobLease& lease_, Stage stage,
@@ -173,14 +190,15 @@ bool PgStore::finish_cancelled(const std::string& id, const JobLease& lease_,
 bool PgStore::release(const std::string& id, const JobLease& lease_, const std::string& now) {
   Lease c = lease();
   PgTransaction tx(*c);
-  // attempt + 1 only for a job that had started; a claimed queued job is only freed.
-  const bool changed = fenced(
-      *c,
-      "UPDATE jobs SET attempt = attempt + CASE WHEN status = 'running' THEN 1 ELSE 0 END, "
-      "status = 'queued', updated = $4, stage = NULL, fraction = NULL, displacement_mm = NULL, "
-      "eta_s = NULL, lease_node = NULL, lease_expires = NULL" SHEARBOX_FENCE
-      " AND status IN ('queued', 'running')",
-      id, lease_, now);
+  // A running job as the reaper takes it back; a claimed job that had not started is only freed.
+  const bool changed =
+      fenced(*c,
+             "UPDATE jobs SET " SHEARBOX_TAKE_BACK("$4") SHEARBOX_FENCE " AND status = 'running'",
+             id, lease_, now) ||
+      fenced(*c,
+             "UPDATE jobs SET lease_node = NULL, lease_expires = NULL, updated = $4" SHEARBOX_FENCE
+             " AND status = 'queued'",
+             id, lease_, now);
   tx.commit();
   return changed;
 }
@@ -213,15 +231,15 @@ int PgStore::reap(const std::string& now) {
   PgTransaction tx(*c);
   // A running job without a node is from before leases (migrations/005), left by a node that
   // is gone: a node of today never runs a job without its lease.
-  const int n = take_back_leases(
+  const TakenBack n = take_back_leases(
       *c, "(lease_node IS NULL OR lease_expires < " SHEARBOX_PG_NOW ") AND $2::text IS NULL", now,
       std::nullopt);
   tx.commit();
-  return n;
+  return n.changed;
 }
 
 int PgStore::recover(const std::string& node, const std::string& now) {
-  int n = 0;
+  TakenBack n;
   {
     Lease c = lease();
     PgTransaction tx(*c);
@@ -230,7 +248,8 @@ int PgStore::recover(const std::string& node, const std::string& now) {
     n = take_back_leases(*c, "lease_node = $2", now, node);
     tx.commit();
   }
-  return n + reap(now);
+  reap(now);
+  return n.requeued;
 }
 
 }  // namespace shearbox::server

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 #include <thread>
 
 #include "server/migrations.hpp"
@@ -13,18 +14,39 @@ using detail::insert_pg_job;
 using detail::pg_job_rows;
 using detail::select_jobs;
 
+namespace {
+
+// The node lock of the shearbox versions that ran one node per database (before leases): such
+// a node takes every running job as its own at start-up and writes unfenced, so nodes of this
+// version must not share a database with it. Its key: "shearbox" in ASCII with the last bit set.
+constexpr const char* kOneNodeLockKey = "8316008181144907641";
+
+void refuse_one_node_versions(PgConnection& c) {
+  if (c.run("SELECT pg_try_advisory_lock($1::bigint)", std::string(kOneNodeLockKey)).text(0, 0) !=
+      "t")
+    throw std::runtime_error(
+        "a shearbox serve of an earlier version (one node per database) uses this PostgreSQL "
+        "database; stop it before starting nodes of this version (docs/SERVICE.md, \"Many "
+        "nodes\")");
+  c.run("SELECT pg_advisory_unlock($1::bigint)", std::string(kOneNodeLockKey));
+}
+
+}  // namespace
+
 PgStore::PgStore(const std::string& url, int connections) : url_(url) {
   for (int k = 0; k < std::max(1, connections); ++k) pool_.add(std::make_unique<PgConnection>(url));
+  refuse_one_node_versions(pool_.first());
   migrate(pool_.first());
 }
 
-PgStore::~PgStore() {
-  stop_listening_ = true;
-  if (listener_.joinable()) listener_.join();
-}
+PgStore::~PgStore() { watch({}); }
 
 void PgStore::watch(std::function<void(const std::string& job_id)> on_change) {
-  listener_ = std::thread([this, f = std::move(on_change)] { listen(f); });
+  // The listener of an earlier call stops first: after watch({}) returns, no callback runs.
+  stop_listening_ = true;
+  if (listener_.joinable()) listener_.join();
+  stop_listening_ = false;
+  if (on_change) listener_ = std::thread([this, f = std::move(on_change)] { listen(f); });
 }
 
 void PgStore::listen(const std::function<void(const std::string&)>& on_change) {

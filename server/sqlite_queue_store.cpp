@@ -31,27 +31,42 @@ bool fenced(Connection& db, const char* sql, const std::string& id, const JobLea
   return db.changes() == 1;
 }
 
-// The reaper's two statements (reap and recover): `who` selects the leases to take back.
-int take_back_leases(Connection& db, const char* who, const std::string& now) {
-  // A running job whose cancellation had been asked for ends cancelled, not run again.
-  db.prepare(std::string("UPDATE jobs SET status = 'cancelled', finished = ?1, updated = ?1, "
-                         "eta_s = NULL, lease_expires = NULL WHERE status = 'running' AND "
-                         "cancel_requested = 1 AND ") +
-             who)
-      .bind(1, now)
-      .run();
-  db.prepare(std::string("UPDATE jobs SET status = 'queued', attempt = attempt + 1, updated = ?1, "
-                         "stage = NULL, fraction = NULL, displacement_mm = NULL, eta_s = NULL, "
-                         "lease_node = NULL, lease_expires = NULL WHERE status = 'running' AND ") +
-             who)
-      .bind(1, now)
-      .run();
-  const int requeued = static_cast<int>(db.changes());
+// Where a running job goes when its lease is taken back (reaped, recovered, released): back to
+// the queue with attempt + 1, or to cancelled if a cancellation was asked for meanwhile (one
+// statement, so a cancellation committed just before is always seen).
+#define SHEARBOX_TAKE_BACK(now)                                                              \
+  "status = CASE WHEN cancel_requested = 1 THEN 'cancelled' ELSE 'queued' END, "             \
+  "attempt = attempt + CASE WHEN cancel_requested = 1 THEN 0 ELSE 1 END, "                   \
+  "finished = CASE WHEN cancel_requested = 1 THEN " now " ELSE finished END, updated = " now \
+  ", stage = CASE WHEN cancel_requested = 1 THEN stage END, "                                \
+  "fraction = CASE WHEN cancel_requested = 1 THEN fraction END, "                            \
+  "displacement_mm = CASE WHEN cancel_requested = 1 THEN displacement_mm END, "              \
+  "eta_s = NULL, lease_expires = NULL, "                                                     \
+  "lease_node = CASE WHEN cancel_requested = 1 THEN lease_node END"
+
+// The reaper's statements (reap and recover): `who` selects the leases to take back. Returns
+// how many jobs changed, and how many of them were running jobs put back in the queue.
+struct TakenBack {
+  int changed = 0, requeued = 0;
+};
+TakenBack take_back_leases(Connection& db, const char* who, const std::string& now) {
+  TakenBack n;
+  {
+    Statement s = db.prepare(
+        std::string("UPDATE jobs SET " SHEARBOX_TAKE_BACK("?1") " WHERE status = 'running' AND ") +
+        who + " RETURNING status");
+    s.bind(1, now);
+    while (s.step()) {
+      ++n.changed;
+      if (s.text(0) == "queued") ++n.requeued;
+    }
+  }
   db.prepare(std::string("UPDATE jobs SET lease_node = NULL, lease_expires = NULL "
                          "WHERE status = 'queued' AND lease_node IS NOT NULL AND ") +
              who)
       .run();
-  return requeued;
+  n.changed += static_cast<int>(db.changes());
+  return n;
 }
 
 }  // namespace
@@ -177,14 +192,17 @@ bool SqliteStore::finish_cancelled(const std::string& id, const JobLease& lease,
 bool SqliteStore::release(const std::string& id, const JobLease& lease, const std::string& now) {
   std::lock_guard lock(write_mutex_);
   Transaction tx(*writer_);
-  // attempt + 1 only for a job that had started; a claimed queued job is only freed.
-  const bool changed =
+  // A running job as the reaper takes it back; a claimed job that had not started is only freed.
+  bool changed =
       fenced(*writer_,
-             "UPDATE jobs SET attempt = attempt + (status = 'running'), status = 'queued', "
-             "updated = ?4, stage = NULL, fraction = NULL, displacement_mm = NULL, eta_s = NULL, "
-             "lease_node = NULL, lease_expires = NULL" SHEARBOX_FENCE
-             " AND status IN ('queued', 'running')",
+             "UPDATE jobs SET " SHEARBOX_TAKE_BACK("?4") SHEARBOX_FENCE " AND status = 'running'",
              id, lease, [&](Statement& s) { s.bind(4, now); });
+  if (!changed)
+    changed = fenced(
+        *writer_,
+        "UPDATE jobs SET lease_node = NULL, lease_expires = NULL, updated = ?4" SHEARBOX_FENCE
+        " AND status = 'queued'",
+        id, lease, [&](Statement& s) { s.bind(4, now); });
   tx.commit();
   return changed;
 }
@@ -226,19 +244,19 @@ int SqliteStore::reap(const std::string& now) {
   std::lock_guard lock(write_mutex_);
   Transaction tx(*writer_);
   // A running job without a node is from before leases (migrations/005).
-  const int n = take_back_leases(
+  const TakenBack n = take_back_leases(
       *writer_, "(lease_node IS NULL OR lease_expires < " SHEARBOX_SQLITE_NOW ")", now);
   tx.commit();
-  return n;
+  return n.changed;
 }
 
 int SqliteStore::recover(const std::string& node, const std::string& now) {
   (void)node;  // one node per file: every lease left in it is from an earlier life of this node
   std::lock_guard lock(write_mutex_);
   Transaction tx(*writer_);
-  const int n = take_back_leases(*writer_, "1", now);
+  const TakenBack n = take_back_leases(*writer_, "1", now);
   tx.commit();
-  return n;
+  return n.requeued;
 }
 
 }  // namespace shearbox::server

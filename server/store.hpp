@@ -117,22 +117,25 @@ class Store {
   virtual bool finish_cancelled(const std::string& id, const JobLease& lease,
                                 const std::string& now) = 0;
   // Gives the job back: running -> queued with attempt + 1 (graceful shutdown with the requeue
-  // policy); a claimed job that had not started is only freed.
+  // policy), or cancelled if a cancellation was asked for meanwhile; a claimed job that had not
+  // started is only freed.
   virtual bool release(const std::string& id, const JobLease& lease, const std::string& now) = 0;
   // A user's cancellation from any node: a queued job (claimed or not) is cancelled at once; a
   // running one gets cancel_requested, which its node's next renewal sees.
   enum class CancelRequest { cancelled, requested, finished, not_found };
   virtual CancelRequest request_cancel(const std::string& id, const std::string& now) = 0;
-  // Every lease whose time has passed: running jobs go back to queued with attempt + 1, claimed
-  // queued ones are freed. Returns how many running jobs were re-queued. Any node runs it.
+  // Every lease whose time has passed: running jobs go back to queued with attempt + 1 (or end
+  // cancelled if a cancellation was asked for), claimed queued ones are freed. Returns how many
+  // jobs it changed. Any node runs it.
   virtual int reap(const std::string& now) = 0;
   // Start-up of node `node`: its own leases from an earlier life are given back at once (as
   // reap, without waiting for them to expire), then reap. SQLite, one node per file, takes back
-  // every lease. Returns how many running jobs were re-queued.
+  // every lease. Returns how many running jobs went back to the queue.
   virtual int recover(const std::string& node, const std::string& now) = 0;
   // Calls `on_change(job_id)` whenever another node changes a job (PostgreSQL: LISTEN/NOTIFY on a
-  // connection of its own); nothing for SQLite, whose only node sees its own changes. Call it
-  // once, before the workers start; the callback runs on the store's listener thread.
+  // connection of its own); nothing for SQLite, whose only node sees its own changes. The
+  // callback runs on the store's listener thread; a second call replaces the first, and
+  // watch({}) stops it: once that returns, no callback runs (the job manager's shutdown).
   virtual void watch(std::function<void(const std::string& job_id)> on_change) { (void)on_change; }
 
   enum class DeleteResult { deleted, not_found, not_finished, in_series };

@@ -269,10 +269,18 @@ TEST_CASE("store: a job whose node died after a cancellation was asked for ends 
   const JobLease a = run(*store, hex_id(1), "node-a", 0.2);
   CHECK(store->request_cancel(hex_id(1), kT0) == Store::CancelRequest::requested);
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
-  CHECK(store->reap(kT0) == 0);  // not re-queued
+  CHECK(store->reap(kT0) == 1);  // taken back: cancelled, not re-queued
   CHECK(store->get(hex_id(1))->status == "cancelled");
+  CHECK(store->get(hex_id(1))->attempt == 1);
   CHECK_FALSE(store->claim(kNode, 60.0).has_value());
   CHECK_FALSE(store->finish_succeeded(hex_id(1), a, "{}", sections(30.0), kT0));
+  // The same when its node gives it back at a shutdown before it saw the cancellation.
+  store->insert(job(2));
+  const JobLease b = run(*store, hex_id(2));
+  CHECK(store->request_cancel(hex_id(2), kT0) == Store::CancelRequest::requested);
+  CHECK(store->release(hex_id(2), b, kT0));
+  CHECK(store->get(hex_id(2))->status == "cancelled");
+  CHECK_FALSE(store->claim(kNode, 60.0).has_value());
 }
 
 TEST_CASE("store: claims on many threads take every job exactly once, oldest first") {
@@ -568,6 +576,19 @@ TEST_CASE("postgresql: a node's start takes back its own leases, not another liv
   CHECK(a->recover("node-a", kT0) == 1);  // node-a restarted under its name
   CHECK(a->get(hex_id(1))->status == "queued");
   CHECK(a->get(hex_id(2))->status == "running");  // node-b's job is left alone
+}
+
+TEST_CASE("postgresql: a node of the one-node versions still on the database is refused") {
+  TestDatabase db;
+  REQUIRE(db.postgresql());
+  {
+    PgConnection old_node(db.db());  // holds the node lock as those versions did
+    old_node.run("SELECT pg_advisory_lock($1::bigint)", std::string("8316008181144907641"));
+    CHECK_THROWS_WITH_AS(db.open(), doctest::Contains("earlier version"), std::runtime_error);
+  }  // it stopped: its lock went with its connection
+  const auto store = db.open();
+  const auto second = db.open();  // and nodes of this version share the database
+  CHECK(second->schema_version() == latest_schema_version());
 }
 
 TEST_CASE("postgresql: a node hears another node's changes (LISTEN/NOTIFY)") {
