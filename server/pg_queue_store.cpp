@@ -13,6 +13,7 @@
 namespace shearbox::server {
 
 using detail::pg_job_rows;
+using detail::TakenBack;
 
 namespace {
 
@@ -36,26 +37,9 @@ bool fenced(PgConnection& c, const char* sql, const std::string& id, const JobLe
   return changed;
 }
 
-// Where a running job goes when its lease is taken back (reaped, recovered, released): back to
-// the queue with attempt + 1, or to cancelled if a cancellation was asked for meanwhile. One
-// statement: a row that a request_cancel held locked is re-read after its commit (READ
-// COMMITTED re-evaluates the row it waited for), so that cancellation is never lost.
-#define SHEARBOX_TAKE_BACK(now)                                                              \
-  "status = CASE WHEN cancel_requested = 1 THEN 'cancelled' ELSE 'queued' END, "             \
-  "attempt = attempt + CASE WHEN cancel_requested = 1 THEN 0 ELSE 1 END, "                   \
-  "finished = CASE WHEN cancel_requested = 1 THEN " now " ELSE finished END, updated = " now \
-  ", stage = CASE WHEN cancel_requested = 1 THEN stage END, "                                \
-  "fraction = CASE WHEN cancel_requested = 1 THEN fraction END, "                            \
-  "displacement_mm = CASE WHEN cancel_requested = 1 THEN displacement_mm END, "              \
-  "eta_s = NULL, lease_expires = NULL, "                                                     \
-  "lease_node = CASE WHEN cancel_requested = 1 THEN lease_node END"
-
 // The reaper's statements (reap and recover), in the caller's transaction; `who` selects the
 // leases to take back, with $2 free for it. Returns how many jobs changed, and how many of them
 // were running jobs put back in the queue.
-struct TakenBack {
-  int changed = 0, requeued = 0;
-};
 TakenBack take_back_leases(PgConnection& c, const std::string& who, const std::string& now,
                            const std::optional<std::string>& node) {
   const std::string running =

@@ -11,6 +11,7 @@ namespace shearbox::server {
 
 using detail::read_job_row;
 using detail::select_jobs;
+using detail::TakenBack;
 
 namespace {
 
@@ -31,24 +32,8 @@ bool fenced(Connection& db, const char* sql, const std::string& id, const JobLea
   return db.changes() == 1;
 }
 
-// Where a running job goes when its lease is taken back (reaped, recovered, released): back to
-// the queue with attempt + 1, or to cancelled if a cancellation was asked for meanwhile (one
-// statement, so a cancellation committed just before is always seen).
-#define SHEARBOX_TAKE_BACK(now)                                                              \
-  "status = CASE WHEN cancel_requested = 1 THEN 'cancelled' ELSE 'queued' END, "             \
-  "attempt = attempt + CASE WHEN cancel_requested = 1 THEN 0 ELSE 1 END, "                   \
-  "finished = CASE WHEN cancel_requested = 1 THEN " now " ELSE finished END, updated = " now \
-  ", stage = CASE WHEN cancel_requested = 1 THEN stage END, "                                \
-  "fraction = CASE WHEN cancel_requested = 1 THEN fraction END, "                            \
-  "displacement_mm = CASE WHEN cancel_requested = 1 THEN displacement_mm END, "              \
-  "eta_s = NULL, lease_expires = NULL, "                                                     \
-  "lease_node = CASE WHEN cancel_requested = 1 THEN lease_node END"
-
 // The reaper's statements (reap and recover): `who` selects the leases to take back. Returns
 // how many jobs changed, and how many of them were running jobs put back in the queue.
-struct TakenBack {
-  int changed = 0, requeued = 0;
-};
 TakenBack take_back_leases(Connection& db, const char* who, const std::string& now) {
   TakenBack n;
   {

@@ -23,6 +23,28 @@ constexpr const char* kSeriesSelect =
     "SELECT s.seq, s.id, s.preset, s.label, s.request_json, s.idempotency_key, s.body_hash, "
     "s.created, s.envelope_json, v.status FROM series s JOIN series_status v ON v.id = s.id ";
 
+// Where a running job goes when its lease is taken back (reaped, recovered, released), the SET
+// list of one UPDATE in either dialect, `now` the placeholder of the time: back to the queue with
+// attempt + 1, or to cancelled if a cancellation was asked for meanwhile. One statement, so a
+// cancellation committed a moment before is always seen (on PostgreSQL a row that a
+// request_cancel held locked is re-read after its commit, as READ COMMITTED does for the row an
+// UPDATE waited for).
+#define SHEARBOX_TAKE_BACK(now)                                                              \
+  "status = CASE WHEN cancel_requested = 1 THEN 'cancelled' ELSE 'queued' END, "             \
+  "attempt = attempt + CASE WHEN cancel_requested = 1 THEN 0 ELSE 1 END, "                   \
+  "finished = CASE WHEN cancel_requested = 1 THEN " now " ELSE finished END, updated = " now \
+  ", stage = CASE WHEN cancel_requested = 1 THEN stage END, "                                \
+  "fraction = CASE WHEN cancel_requested = 1 THEN fraction END, "                            \
+  "displacement_mm = CASE WHEN cancel_requested = 1 THEN displacement_mm END, "              \
+  "eta_s = NULL, lease_expires = NULL, "                                                     \
+  "lease_node = CASE WHEN cancel_requested = 1 THEN lease_node END"
+
+// What the statements of a reap or a recovery changed: every job, and the running ones put back
+// in the queue among them.
+struct TakenBack {
+  int changed = 0, requeued = 0;
+};
+
 // "SELECT <every column of JobRow> FROM jobs <tail>".
 inline std::string select_jobs(const char* tail) {
   return std::string("SELECT ") + kJobColumns + " FROM jobs " + tail;
