@@ -30,7 +30,8 @@ x-node-env: &node-env
 
 services:
   # postgres:15 is what a user would pull; the project's own checks build only from Debian
-  # packages (Debian 12's PostgreSQL 15, scripts/pg-test-cluster). Any PostgreSQL 13+ works.
+  # packages and test with Debian 12's PostgreSQL 15 (scripts/pg-test-cluster). The schema
+  # needs PostgreSQL 10 or later (identity columns); only 15 is tested.
   postgres:
     image: postgres:15
     environment:
