@@ -626,6 +626,7 @@ TEST_CASE("postgresql: a node hears another node's changes (LISTEN/NOTIFY)") {
   CHECK(other->request_cancel(hex_id(1), kT0) == Store::CancelRequest::requested);
   CHECK(heard_id(hex_id(1)));  // the cancellation, for the node that runs the job
   CHECK(other->finish_cancelled(hex_id(1), lease, kT0));
+  listener->watch({});  // no callback after this: `heard` and its mutex go before the store
 }
 
 TEST_CASE(
