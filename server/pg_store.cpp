@@ -21,14 +21,16 @@ namespace {
 // version must not share a database with it. Its key: "shearbox" in ASCII with the last bit set.
 constexpr const char* kOneNodeLockKey = "8316008181144907641";
 
+// Shared mode: those versions held the lock exclusively, so this fails only while one of them
+// runs, never because another node of this version is checking at the same moment.
 void refuse_one_node_versions(PgConnection& c) {
-  if (c.run("SELECT pg_try_advisory_lock($1::bigint)", std::string(kOneNodeLockKey)).text(0, 0) !=
-      "t")
+  if (c.run("SELECT pg_try_advisory_lock_shared($1::bigint)", std::string(kOneNodeLockKey))
+          .text(0, 0) != "t")
     throw std::runtime_error(
         "a shearbox serve of an earlier version (one node per database) uses this PostgreSQL "
         "database; stop it before starting nodes of this version (docs/SERVICE.md, \"Many "
         "nodes\")");
-  c.run("SELECT pg_advisory_unlock($1::bigint)", std::string(kOneNodeLockKey));
+  c.run("SELECT pg_advisory_unlock_shared($1::bigint)", std::string(kOneNodeLockKey));
 }
 
 }  // namespace

@@ -587,8 +587,22 @@ TEST_CASE("postgresql: a node of the one-node versions still on the database is 
     CHECK_THROWS_WITH_AS(db.open(), doctest::Contains("earlier version"), std::runtime_error);
   }  // it stopped: its lock went with its connection
   const auto store = db.open();
-  const auto second = db.open();  // and nodes of this version share the database
-  CHECK(second->schema_version() == latest_schema_version());
+  // Nodes of this version share the database, also when they start at the same moment (the
+  // check of the old lock must not refuse one node for another's check).
+  constexpr int kNodes = 6;
+  std::atomic<int> errors{0};
+  std::vector<std::thread> nodes;
+  for (int k = 0; k < kNodes; ++k)
+    nodes.emplace_back([&] {
+      for (int round = 0; round < 5; ++round) try {
+          db.open(1);
+        } catch (const std::exception& e) {
+          MESSAGE(e.what());
+          ++errors;
+        }
+    });
+  for (std::thread& n : nodes) n.join();
+  CHECK(errors == 0);
 }
 
 TEST_CASE("postgresql: a node hears another node's changes (LISTEN/NOTIFY)") {
