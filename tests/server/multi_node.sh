@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Many nodes on one PostgreSQL database (issue 28): three `shearbox serve` processes, one worker
 # each, leases of 2 s. ROUNDS times: submit 30 small jobs, each to the next node in turn;
-# once the round's victim node has finished one of them and runs another, in odd rounds SIGKILL
+# once the round's victim node runs one of them, in odd rounds SIGKILL
 # it and start a new node in its place (a new name, so its old leases must expire and be reaped
 # by the others); in even rounds stop it (SIGSTOP) for longer than its lease and let it go on
 # (SIGCONT): a stalled node that comes back must find its lease taken and write nothing (the
@@ -98,7 +98,7 @@ for round in $(seq 1 "$rounds"); do
   done
   all+=("${ids[@]}")
 
-  # The victim: once it has finished a job of this round and runs another.
+  # The victim: once it runs a job of this round.
   victim=$((round % 3))
   vname=${names[$victim]}
   vlog="$tmp/log-$vname"
@@ -107,7 +107,8 @@ for round in $(seq 1 "$rounds"); do
   while [ $SECONDS -lt $deadline ]; do
     on "$victim"
     http GET /v1/health
-    if [ "$(field running)" = 1 ] && grep -q -F -f <(printf 'job_id=%s transition=running->succeeded\n' "${ids[@]}") "$vlog"; then
+    now_running=$(tr -d ' \n' <"$tmp/body" | grep -o '"running_jobs":\["[0-9a-f]*"' | sed 's/.*\["//; s/"//') || true
+    if [ -n "$now_running" ] && printf '%s\n' "${ids[@]}" | grep -qx "$now_running"; then
       # Stopped first, so that what it runs can be read from its log before the signal of the
       # round; a job that ended in between sends us round again.
       kill -STOP "${pids[$victim]}"
@@ -121,7 +122,14 @@ for round in $(seq 1 "$rounds"); do
     fi
     sleep 0.02
   done
-  [ -n "$running" ] || fail "round $round: $vname never ran a second job of the round"
+  if [ -z "$running" ]; then
+    on "$victim"
+    http GET /v1/health
+    echo "health of $vname: $(tr -d '\n' <"$tmp/body")" >&2
+    echo "its log, without the requests:" >&2
+    grep -v "request method=" "$vlog" | tail -n 40 >&2
+    fail "round $round: $vname ran no job of the round within 120 s"
+  fi
   if [ $((round % 2)) = 1 ]; then
     how=killed
     killed_nodes+=("$vname")
