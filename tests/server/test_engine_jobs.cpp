@@ -21,8 +21,8 @@ int stage_rank(const json& stage) {
 
 int status_rank(const std::string& s) { return s == "queued" ? 0 : s == "running" ? 1 : 2; }
 
-// A smaller scene than kTinySpec: 346 disks instead of 606, 2.1 s instead of 4.7 s in Release on
-// the 2-core CI machine, and it still produces every result section (bands, fields with a
+// A smaller scene than kTinySpec: 346 disks instead of 606 (a fraction of a second in Release on
+// the 2-core EPYC with the present engine), and it still produces every result section (bands, fields with a
 // snapshot, columns). These cases run it about three times, under TSan too, where it is ~30x
 // slower than Release.
 const std::string kEngineSpec = small_preset_d(0.3, kTinyBox).dump();
@@ -150,10 +150,15 @@ TEST_CASE("life cycle with the engine: monotone progress, every result route, hi
   CHECK(body_of(c.Get("/v1/jobs?preset=A"))["jobs"].empty());
 }
 
+// kTinySpec's scene with ten times kEngineSpec's shear: a run long enough that a cancel sent
+// once it is seen running still finds it running on a loaded machine; kEngineSpec itself now
+// runs in a fraction of a second, and one CI run saw the second job end before its cancel.
+const std::string kLongEngineSpec = small_preset_d(3.0).dump();
+
 TEST_CASE("cancelling a running engine frees the worker for the next job") {
   TestServer& srv = *shared().server;
   auto c = srv.client();
-  const std::string a = submit(c, kEngineSpec), b = submit(c, kEngineSpec);
+  const std::string a = submit(c, kLongEngineSpec), b = submit(c, kLongEngineSpec);
   REQUIRE(eventually([&] { return has_status(c, a, "running"); }, std::chrono::seconds(60)));
   CHECK(has_status(c, b, "queued"));
   const auto r = c.Post("/v1/jobs/" + a + "/cancel", "", "application/json");
