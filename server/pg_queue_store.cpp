@@ -37,6 +37,16 @@ bool fenced(PgConnection& c, const char* sql, const std::string& id, const JobLe
   return changed;
 }
 
+// fenced() in a transaction of its own, so that its announcement commits with the change.
+template <class... A>
+bool fenced_alone(PgConnection& c, const char* sql, const std::string& id, const JobLease& lease,
+                  const A&... more) {
+  PgTransaction tx(c);
+  const bool changed = fenced(c, sql, id, lease, more...);
+  tx.commit();
+  return changed;
+}
+
 // The reaper's statements (reap and recover), in the caller's transaction; `who` selects the
 // leases to take back, with $2 free for it. Returns how many jobs changed, and how many of them
 // were running jobs put back in the queue.
@@ -89,15 +99,11 @@ LeaseState PgStore::renew(const std::string& id, const JobLease& lease_, double 
 
 bool PgStore::mark_running(const std::string& id, const JobLease& lease_, const std::string& now) {
   Lease c = lease();
-  PgTransaction tx(*c);  // the announcement in the change's transaction
-  const bool changed =
-      fenced(*c,
-             "UPDATE jobs SET status = 'running', started = coalesce(started, $4), "
-             "updated = $4, stage = NULL, fraction = NULL, displacement_mm = NULL, "
-             "eta_s = NULL" SHEARBOX_FENCE " AND status = 'queued'",
-             id, lease_, now);
-  tx.commit();
-  return changed;
+  return fenced_alone(*c,
+                      "UPDATE jobs SET status = 'running', started = coalesce(started, $4), "
+                      "updated = $4, stage = NULL, fraction = NULL, displacement_mm = NULL, "
+                      "eta_s = NULL" SHEARBOX_FENCE " AND status = 'queued'",
+                      id, lease_, now);
 }
 
 void PgStore::update_progress(const std::string& id, const JobLease& lease_, Stage stage,
@@ -148,27 +154,20 @@ bool PgStore::finish_succeeded(const std::string& id, const JobLease& lease_,
 bool PgStore::finish_failed(const std::string& id, const JobLease& lease_,
                             const std::string& error_json, const std::string& now) {
   Lease c = lease();
-  PgTransaction tx(*c);
-  const bool changed =
-      fenced(*c,
-             "UPDATE jobs SET status = 'failed', finished = $4, updated = $4, error_json = $5, "
-             "eta_s = NULL, lease_expires = NULL" SHEARBOX_FENCE " AND status = 'running'",
-             id, lease_, now, error_json);
-  tx.commit();
-  return changed;
+  return fenced_alone(
+      *c,
+      "UPDATE jobs SET status = 'failed', finished = $4, updated = $4, error_json = $5, "
+      "eta_s = NULL, lease_expires = NULL" SHEARBOX_FENCE " AND status = 'running'",
+      id, lease_, now, error_json);
 }
 
 bool PgStore::finish_cancelled(const std::string& id, const JobLease& lease_,
                                const std::string& now) {
   Lease c = lease();
-  PgTransaction tx(*c);
-  const bool changed =
-      fenced(*c,
-             "UPDATE jobs SET status = 'cancelled', finished = $4, updated = $4, "
-             "eta_s = NULL, lease_expires = NULL" SHEARBOX_FENCE " AND status = 'running'",
-             id, lease_, now);
-  tx.commit();
-  return changed;
+  return fenced_alone(*c,
+                      "UPDATE jobs SET status = 'cancelled', finished = $4, updated = $4, "
+                      "eta_s = NULL, lease_expires = NULL" SHEARBOX_FENCE " AND status = 'running'",
+                      id, lease_, now);
 }
 
 bool PgStore::release(const std::string& id, const JobLease& lease_, const std::string& now) {

@@ -3,6 +3,7 @@
 // PostgreSQL, which worker may write a job's end, so that a worker that outlived its lease
 // (stalled past it, reaped) changes nothing.
 #include <string>
+#include <utility>
 
 #include "server/sqlite_store.hpp"
 #include "server/store_rows.hpp"
@@ -30,6 +31,16 @@ bool fenced(Connection& db, const char* sql, const std::string& id, const JobLea
   more(s);
   s.run();
   return db.changes() == 1;
+}
+
+// fenced() in a transaction of its own (the caller holds the writer's mutex).
+template <class More>
+bool fenced_alone(Connection& db, const char* sql, const std::string& id, const JobLease& lease,
+                  More&& more) {
+  Transaction tx(db);
+  const bool changed = fenced(db, sql, id, lease, std::forward<More>(more));
+  tx.commit();
+  return changed;
 }
 
 // The reaper's statements (reap and recover): `who` selects the leases to take back. Returns
@@ -95,15 +106,11 @@ LeaseState SqliteStore::renew(const std::string& id, const JobLease& lease, doub
 bool SqliteStore::mark_running(const std::string& id, const JobLease& lease,
                                const std::string& now) {
   std::lock_guard lock(write_mutex_);
-  Transaction tx(*writer_);
-  const bool changed =
-      fenced(*writer_,
-             "UPDATE jobs SET status = 'running', started = coalesce(started, ?4), "
-             "updated = ?4, stage = NULL, fraction = NULL, displacement_mm = NULL, "
-             "eta_s = NULL" SHEARBOX_FENCE " AND status = 'queued'",
-             id, lease, [&](Statement& s) { s.bind(4, now); });
-  tx.commit();
-  return changed;
+  return fenced_alone(*writer_,
+                      "UPDATE jobs SET status = 'running', started = coalesce(started, ?4), "
+                      "updated = ?4, stage = NULL, fraction = NULL, displacement_mm = NULL, "
+                      "eta_s = NULL" SHEARBOX_FENCE " AND status = 'queued'",
+                      id, lease, [&](Statement& s) { s.bind(4, now); });
 }
 
 void SqliteStore::update_progress(const std::string& id, const JobLease& lease, Stage stage,
@@ -151,27 +158,20 @@ bool SqliteStore::finish_succeeded(const std::string& id, const JobLease& lease,
 bool SqliteStore::finish_failed(const std::string& id, const JobLease& lease,
                                 const std::string& error_json, const std::string& now) {
   std::lock_guard lock(write_mutex_);
-  Transaction tx(*writer_);
-  const bool changed =
-      fenced(*writer_,
-             "UPDATE jobs SET status = 'failed', finished = ?4, updated = ?4, error_json = ?5, "
-             "eta_s = NULL, lease_expires = NULL" SHEARBOX_FENCE " AND status = 'running'",
-             id, lease, [&](Statement& s) { s.bind(4, now).bind(5, error_json); });
-  tx.commit();
-  return changed;
+  return fenced_alone(
+      *writer_,
+      "UPDATE jobs SET status = 'failed', finished = ?4, updated = ?4, error_json = ?5, "
+      "eta_s = NULL, lease_expires = NULL" SHEARBOX_FENCE " AND status = 'running'",
+      id, lease, [&](Statement& s) { s.bind(4, now).bind(5, error_json); });
 }
 
 bool SqliteStore::finish_cancelled(const std::string& id, const JobLease& lease,
                                    const std::string& now) {
   std::lock_guard lock(write_mutex_);
-  Transaction tx(*writer_);
-  const bool changed =
-      fenced(*writer_,
-             "UPDATE jobs SET status = 'cancelled', finished = ?4, updated = ?4, "
-             "eta_s = NULL, lease_expires = NULL" SHEARBOX_FENCE " AND status = 'running'",
-             id, lease, [&](Statement& s) { s.bind(4, now); });
-  tx.commit();
-  return changed;
+  return fenced_alone(*writer_,
+                      "UPDATE jobs SET status = 'cancelled', finished = ?4, updated = ?4, "
+                      "eta_s = NULL, lease_expires = NULL" SHEARBOX_FENCE " AND status = 'running'",
+                      id, lease, [&](Statement& s) { s.bind(4, now); });
 }
 
 bool SqliteStore::release(const std::string& id, const JobLease& lease, const std::string& now) {
