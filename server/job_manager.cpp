@@ -135,14 +135,7 @@ void JobManager::cancel_rest_of_series(const std::string& failed_id) {
 }
 
 JobManager::CancelResult JobManager::cancel(const std::string& id) {
-  {
-    std::lock_guard lock(mutex_);
-    if (const auto it = held_.find(id); it != held_.end() && it->second->live.status == "running") {
-      it->second->live.cancel_requested = true;
-      it->second->cancel = true;
-    }
-  }
-  // In the database too: a queued job (claimed here or not) ends at once, a running one is
+  // The database decides: a queued job (claimed here or not) ends at once, a running one is
   // flagged for the node that runs it, which may be another.
   switch (store_.request_cancel(id, now_rfc3339())) {
     case Store::CancelRequest::not_found:
@@ -160,8 +153,17 @@ JobManager::CancelResult JobManager::cancel(const std::string& id) {
       spdlog::info("job job_id={} transition=queued->cancelled", id);
       return CancelResult::cancelled;
     }
-    case Store::CancelRequest::requested:
+    case Store::CancelRequest::requested: {
+      // Running here: stop the engine now rather than at the next renewal. This holds even
+      // while the worker, between its `running` write and the engine's start, still shows the
+      // job queued in memory.
+      std::lock_guard lock(mutex_);
+      if (const auto it = held_.find(id); it != held_.end() && !it->second->lost) {
+        it->second->live.cancel_requested = true;
+        it->second->cancel = true;
+      }
       break;
+    }
   }
   changed(id);
   spdlog::info("job job_id={} cancel_requested=true", id);

@@ -3,6 +3,7 @@
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "api/series_envelope.hpp"
@@ -122,8 +123,13 @@ void get_series(const RouteContext& c, const Request& req, Response& res, const 
 void cancel_series(const RouteContext& c, const Request&, Response& res, const Params& p) {
   const std::string& id = p.at(0);
   if (!find_series(c.store, res, id)) return;
+  // The queued jobs first: a running job stopped first would free its worker, which could
+  // claim and start a sibling before that sibling's cancel arrives.
+  std::vector<JobRow> jobs = c.store.series_jobs(id);
+  std::stable_partition(jobs.begin(), jobs.end(),
+                        [](const JobRow& j) { return j.status != "running"; });
   int cancelled = 0;
-  for (const JobRow& j : c.store.series_jobs(id)) {
+  for (const JobRow& j : jobs) {
     const JobManager::CancelResult r = c.jobs.cancel(j.id);
     if (r == JobManager::CancelResult::cancelled || r == JobManager::CancelResult::cancelling)
       ++cancelled;

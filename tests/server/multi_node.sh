@@ -76,7 +76,10 @@ for k in 0 1 2; do [ "${names[$k]}" = "$holder" ] && other=$(((k + 1) % 3)); don
 on "$other"
 http POST "/v1/jobs/$long_id/cancel"
 [ "$HTTP_STATUS" = 202 ] || fail "cancel on ${names[$other]} answered $HTTP_STATUS"
-grep -q '"cancel_requested": true' "$tmp/body" || fail "the cancel answer does not say cancel_requested"
+# The answer is the job as it stands after the request: still running with cancel_requested, or
+# already cancelled when the running node heard the notification and stopped within that time.
+grep -q '"cancel_requested": true' "$tmp/body" || [ "$(field status)" = cancelled ] ||
+  fail "the cancel answer says neither cancel_requested nor cancelled: $(field status)"
 for _ in 1 2 3 4 5 6; do  # each long-poll ends at a change of status or stage
   http GET "/v1/jobs/$long_id?wait_s=30"
   [ "$(field status)" = cancelled ] && break
