@@ -2,12 +2,13 @@
 // over the shear stage. Usage:
 //   engine_throughput [--particles N] [--threads T] [--steps S] [--rolling MU_R] [--seed K]
 //                     [--skin S_OVER_MEAN_R] [--friction MU] [--state FILE]
-//                     [--simd baseline|avx2|avx512|best]
+//                     [--simd baseline|avx2|avx512|best] [--energy 0|1]
 // --simd caps the instruction set of the vectorised passes (default best: the machine's).
 // --state FILE keeps the grown packing there: a later run with the same size and seed starts
 // from it instead of growing again (for A/B pairs of builds: growth is most of a run's time).
 // --skin sets the Verlet skin as a multiple of the mean radius (default 0.2, the engine's);
 // --friction the shearing friction (default 0.5; 0 takes the engine's frictionless path).
+// --energy 1 keeps the energy accounts while shearing, as the scene does (default 0).
 // The scene mirrors bench/lammps (diameters uniform 0.35–1.05 mm, Hertz–Mindlin with
 // history, mu = 0.5, 100 kPa, shear at I ~ 1e-3), inside sawtooth platens and fixed side walls.
 #include <chrono>
@@ -36,6 +37,7 @@ struct Options {
   std::uint64_t seed = 1;
   double skin = 0.0;  // x mean radius; 0 = the engine's default
   double friction = 0.5;
+  bool energy = false;  // the energy accounts, as the scene's shearing stage keeps them
   std::string state;  // file of the grown packing; empty: always grow
   SimdLevel simd = SimdLevel::best;
 };
@@ -59,6 +61,8 @@ Options parse(int argc, char** argv) {
       o.skin = std::atof(v);
     else if (a == "--friction")
       o.friction = std::atof(v);
+    else if (a == "--energy")
+      o.energy = std::atoi(v) != 0;
     else if (a == "--state")
       o.state = v;
     else if (a == "--simd") {
@@ -183,6 +187,7 @@ int main(int argc, char** argv) {
   // h_band, h_band = 10 d50 (MODEL.md §5.4).
   const double d50 = 0.7e-3, v = 1e-3 * 10.0 * d50 / (d50 * std::sqrt(shear.density / stress));
   w.walls().bodies()[1].velocity = {v, 0.0};
+  w.set_energy_tracking(o.energy);
   w.run(1000);  // warm-up: the shear front starts, the lists settle
 
   const std::int64_t builds0 = w.neighbor_builds();
