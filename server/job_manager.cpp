@@ -81,7 +81,10 @@ JobManager::SubmitResult JobManager::submit(JobRow& row) {
   } catch (const std::exception&) {
     // Another node took the same Idempotency-Key between our look-up and our insert: the
     // unique index refused ours, so the answer is theirs.
-    if (std::optional<SubmitResult> r = replay_of(row)) return *r;
+    if (std::optional<SubmitResult> r = replay_of(row)) {
+      spdlog::info("job job_id={} idempotency_race=true", row.id);
+      return *r;
+    }
     throw;
   }
   changed(row.id);

@@ -13,6 +13,8 @@
 #   - the work was spread: at least three nodes ran jobs in the round;
 #   - the job the victim was running ran again with attempt 2 or more (a killed node's job
 #     elsewhere; a stalled node logs that it lost the lease and dropped its run).
+# Before the rounds: a long-poll on one node woken by another, a cancel sent to a node that does
+# not run the job, and one Idempotency-Key sent to two nodes at once (one job, both answers name it).
 # Loopback only; only the servers this script started are signalled, by pid; every wait has a
 # deadline. Usage: multi_node.sh path/to/shearbox [ROUNDS] (needs SHEARBOX_TEST_PG_URL_FILE);
 # SHEARBOX_MULTI_NODE_ROUNDS overrides ROUNDS (.ci/run's sanitizer suite runs fewer).
@@ -88,8 +90,42 @@ done
 grep -q "job_id=$long_id transition=running->cancelled" "$tmp/log-$holder" ||
   fail "$holder did not log the cancellation of $long_id"
 echo "cross-node: long-poll woke on node1; a cancel sent to ${names[$other]} stopped the job on $holder"
-
 all=("$long_id")
+
+# One Idempotency-Key sent to two nodes at the same moment: one job, and both answers name it.
+# Whichever node loses the race either finds the other's row at its look-up (a replay) or has
+# its insert refused by the unique index and answers with the other's job (logged as
+# idempotency_race=true); a duplicate job, or a 500, fails here.
+post_keyed() {  # post_keyed SLOT KEY BODY OUT: the status line, a blank line, the body in OUT
+  local response
+  exec {fd}<>"/dev/tcp/127.0.0.1/${ports[$1]}" || fail "cannot connect to ${names[$1]}"
+  printf 'POST /v1/jobs HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nContent-Type: application/json\r\nIdempotency-Key: %s\r\nContent-Length: %d\r\n\r\n%s' \
+    "$2" "${#3}" "$3" >&$fd
+  response=$(timeout 20 cat <&$fd) || true
+  exec {fd}<&-
+  printf '%s\n\n%s' "${response%%$'\r\n'*}" "${response#*$'\r\n\r\n'}" >"$4"
+}
+keyed_spec=${spec/\"preset\":\"D\"/\"preset\":\"D\",\"label\":\"keyed\"}
+for k in $(seq 1 10); do
+  post_keyed 1 "race-$k" "$keyed_spec" "$tmp/keyed-a" &
+  a=$!
+  post_keyed 2 "race-$k" "$keyed_spec" "$tmp/keyed-b" &
+  b=$!
+  wait "$a" "$b"
+  ida=$(grep -m 1 -o '"id": "[0-9a-f]*"' "$tmp/keyed-a" | sed 's/.*: "//; s/"//') || true
+  idb=$(grep -m 1 -o '"id": "[0-9a-f]*"' "$tmp/keyed-b" | sed 's/.*: "//; s/"//') || true
+  statuses=$(printf '%s %s' "$(head -1 "$tmp/keyed-a" | cut -d' ' -f2)" "$(head -1 "$tmp/keyed-b" | cut -d' ' -f2)")
+  [ -n "$ida" ] && [ "$ida" = "$idb" ] ||
+    fail "key race-$k sent to node1 and node2 at once: answers name '$ida' and '$idb' ($statuses)"
+  case "$statuses" in
+    "201 200" | "200 201") ;;
+    *) fail "key race-$k: the two answers were $statuses, not one 201 and one 200 replay" ;;
+  esac
+  all+=("$ida")
+done
+races=$(cat "$tmp/log-node1" "$tmp/log-node2" | grep -c 'idempotency_race=true' || true)
+echo "idempotency: 10 keys each sent to two nodes at once, one job per key ($races lost the race at the insert)"
+
 killed_nodes=()
 for round in $(seq 1 "$rounds"); do
   ids=()
