@@ -161,10 +161,8 @@ JobManager::CancelResult JobManager::cancel(const std::string& id) {
       // while the worker, between its `running` write and the engine's start, still shows the
       // job queued in memory.
       std::lock_guard lock(mutex_);
-      if (const auto it = held_.find(id); it != held_.end() && !it->second->lost) {
-        it->second->live.cancel_requested = true;
-        it->second->cancel = true;
-      }
+      if (const auto it = held_.find(id); it != held_.end() && !it->second->lost)
+        stop_for_user(*it->second);
       break;
     }
   }

@@ -156,6 +156,9 @@ class JobManager {
   // cancellations from other nodes, and reaps expired leases.
   void renew_loop();
   void renew_all();
+  // A user's cancellation reaches a job this node runs: the engine stops at its next check, and
+  // the run ends cancelled. Under mutex_.
+  static void stop_for_user(Held& held);
   // Something changed (here, or announced by another node): wake long-polls and idle workers.
   void changed(const std::string& id);
   // After a job of a series has failed: the series cannot give an envelope, so its other

@@ -151,8 +151,7 @@ void JobManager::renew_all() {
       h->lost = true;
       h->cancel = true;
     } else if (state.cancel_requested && h->live.status == "running") {
-      h->live.cancel_requested = true;
-      h->cancel = true;
+      stop_for_user(*h);
     }
   }
   cores_cv_.notify_all();  // a job waiting for cores may have been cancelled
@@ -164,6 +163,11 @@ void JobManager::renew_all() {
   } catch (const std::exception& e) {
     spdlog::warn("reap_failed=\"{}\"", e.what());
   }
+}
+
+void JobManager::stop_for_user(Held& held) {
+  held.live.cancel_requested = true;
+  held.cancel = true;
 }
 
 bool JobManager::acquire_cores(std::uint64_t ticket, int cores, const std::atomic<bool>& cancel) {
