@@ -157,9 +157,8 @@ JobManager::CancelResult JobManager::cancel(const std::string& id) {
       return CancelResult::cancelled;
     }
     case Store::CancelRequest::requested: {
-      // Running here: stop the engine now rather than at the next renewal. This holds even
-      // while the worker, between its `running` write and the engine's start, still shows the
-      // job queued in memory.
+      // Running here: stop the engine now rather than at the next renewal (which would pass it
+      // on the same way, as for a cancellation asked on another node).
       std::lock_guard lock(mutex_);
       if (const auto it = held_.find(id); it != held_.end() && !it->second->lost)
         stop_for_user(*it->second);

@@ -150,7 +150,9 @@ void JobManager::renew_all() {
     if (!state.held) {
       h->lost = true;
       h->cancel = true;
-    } else if (state.cancel_requested && h->live.status == "running") {
+    } else if (state.cancel_requested) {
+      // Only a running row carries the flag, so the job runs here, or is about to: between its
+      // `running` write and the engine's start it is still shown queued in memory.
       stop_for_user(*h);
     }
   }
