@@ -96,14 +96,10 @@ all=("$long_id")
 # Whichever node loses the race either finds the other's row at its look-up (a replay) or has
 # its insert refused by the unique index and answers with the other's job (logged as
 # idempotency_race=true); a duplicate job, or a 500, fails here.
-post_keyed() {  # post_keyed SLOT KEY BODY OUT: the status line, a blank line, the body in OUT
-  local response
-  exec {fd}<>"/dev/tcp/127.0.0.1/${ports[$1]}" || fail "cannot connect to ${names[$1]}"
-  printf 'POST /v1/jobs HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nContent-Type: application/json\r\nIdempotency-Key: %s\r\nContent-Length: %d\r\n\r\n%s' \
-    "$2" "${#3}" "$3" >&$fd
-  response=$(timeout 20 cat <&$fd) || true
-  exec {fd}<&-
-  printf '%s\n\n%s' "${response%%$'\r\n'*}" "${response#*$'\r\n\r\n'}" >"$4"
+post_keyed() {  # post_keyed SLOT KEY BODY OUT: the answer's body in OUT, its status in OUT.status
+  on "$1"
+  HTTP_HEADER="Idempotency-Key: $2" HTTP_OUT="$4" http POST /v1/jobs "$3"
+  echo "$HTTP_STATUS" >"$4.status"
 }
 keyed_spec=${spec/\"preset\":\"D\"/\"preset\":\"D\",\"label\":\"keyed\"}
 for k in $(seq 1 10); do
@@ -114,7 +110,7 @@ for k in $(seq 1 10); do
   wait "$a" "$b"
   ida=$(grep -m 1 -o '"id": "[0-9a-f]*"' "$tmp/keyed-a" | sed 's/.*: "//; s/"//') || true
   idb=$(grep -m 1 -o '"id": "[0-9a-f]*"' "$tmp/keyed-b" | sed 's/.*: "//; s/"//') || true
-  statuses=$(printf '%s %s' "$(head -1 "$tmp/keyed-a" | cut -d' ' -f2)" "$(head -1 "$tmp/keyed-b" | cut -d' ' -f2)")
+  statuses="$(cat "$tmp/keyed-a.status") $(cat "$tmp/keyed-b.status")"
   [ -n "$ida" ] && [ "$ida" = "$idb" ] ||
     fail "key race-$k sent to node1 and node2 at once: answers name '$ida' and '$idb' ($statuses)"
   case "$statuses" in

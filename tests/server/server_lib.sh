@@ -53,12 +53,14 @@ start_server() {  # $1: log file. The database path comes from the environment, 
 }
 
 # http METHOD PATH [BODY]: the response body goes to $tmp/body, its status code to HTTP_STATUS.
+# HTTP_HEADER (one "Name: value") is sent with the request if set; HTTP_OUT replaces $tmp/body.
 HTTP_STATUS=""
 http() {
-  local body=${3:-} response
+  local body=${3:-} response extra=""
+  [ -n "${HTTP_HEADER:-}" ] && extra="$HTTP_HEADER"$'\r\n'
   exec 3<>"/dev/tcp/127.0.0.1/$port" || fail "cannot connect to port $port"
-  printf '%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: %d\r\n\r\n%s' \
-    "$1" "$2" "${#body}" "$body" >&3
+  printf '%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nContent-Type: application/json\r\n%sContent-Length: %d\r\n\r\n%s' \
+    "$1" "$2" "$extra" "${#body}" "$body" >&3
   response=$(timeout 20 cat <&3) || true
   exec 3<&-
   # Parameter expansion, not a pipe into head: with pipefail a writer cut off by head's early
@@ -66,7 +68,7 @@ http() {
   local status_line=${response%%$'\r\n'*}
   HTTP_STATUS=${status_line#* }
   HTTP_STATUS=${HTTP_STATUS%% *}
-  printf '%s' "${response#*$'\r\n\r\n'}" >"$tmp/body"
+  printf '%s' "${response#*$'\r\n\r\n'}" >"${HTTP_OUT:-$tmp/body}"
 }
 
 field() {  # field NAME: the first "NAME": value of the last response (strings unquoted)
