@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Many nodes on one PostgreSQL database (issue 28): three `shearbox serve` processes, one worker
-# each, leases of 2 s. ROUNDS times: submit 30 small jobs, each to the next node in turn;
+# each, leases of 2 s. ROUNDS times: submit 30 small jobs, each to the next node in turn (three
+# more at a time while the queue is empty and the victim has not been caught running one);
 # once the round's victim node runs one of them, in odd rounds SIGKILL
 # it and start a new node in its place (a new name, so its old leases must expire and be reaped
 # by the others); in even rounds stop it (SIGSTOP) for longer than its lease and let it go on
@@ -122,16 +123,21 @@ done
 races=$(cat "$tmp/log-node1" "$tmp/log-node2" | grep -c 'idempotency_race=true' || true)
 echo "idempotency: 10 keys each sent to two nodes at once, one job per key ($races lost the race at the insert)"
 
-killed_nodes=()
-for round in $(seq 1 "$rounds"); do
-  ids=()
-  for k in $(seq 1 $jobs_per_round); do
+submit_round_jobs() {  # submit_round_jobs N: N more jobs of the round, each to the next node in turn
+  local k
+  for k in $(seq 1 "$1"); do
     on $((k % 3))
     http POST /v1/jobs "$spec"
     [ "$HTTP_STATUS" = 201 ] || fail "round $round: submit to ${names[$((k % 3))]} answered $HTTP_STATUS"
     ids+=("$(field id)")
   done
-  all+=("${ids[@]}")
+}
+
+killed_nodes=()
+for round in $(seq 1 "$rounds"); do
+  ids=()
+  submit_round_jobs $jobs_per_round
+  top_ups=0
 
   # The victim: once it runs a job of this round.
   victim=$((round % 3))
@@ -154,9 +160,15 @@ for round in $(seq 1 "$rounds"); do
       done
       [ -n "$running" ] && break
       kill -CONT "${pids[$victim]}"
+    elif [ "$(field depth)" = 0 ] && [ $top_ups -lt 10 ]; then
+      # The nodes ran the round dry while it was being submitted (small jobs on a fast machine,
+      # or slow submissions): three more jobs give the victim something to be caught running.
+      submit_round_jobs 3
+      top_ups=$((top_ups + 1))
     fi
     sleep 0.02
   done
+  all+=("${ids[@]}")
   if [ -z "$running" ]; then
     on "$victim"
     http GET /v1/health
@@ -226,7 +238,7 @@ for round in $(seq 1 "$rounds"); do
   done
   spread=$(printf '%s\n' "${ran_on[@]}" | sort -u | wc -l)
   [ "$spread" -ge 3 ] || fail "round $round: the jobs ran on $spread nodes only"
-  echo "round $round: $jobs_per_round jobs succeeded once each on $spread nodes; $vname $how while running$running"
+  echo "round $round: ${#ids[@]} jobs succeeded once each on $spread nodes; $vname $how while running$running"
 done
 
 on 0
