@@ -23,8 +23,8 @@ int status_rank(const std::string& s) { return s == "queued" ? 0 : s == "running
 
 // A smaller scene than kTinySpec: 346 disks instead of 606 (a fraction of a second in Release on
 // the 2-core EPYC with the present engine), and it still produces every result section (bands,
-// fields with a snapshot, columns). These cases run it about three times, under TSan too, where it is ~30x
-// slower than Release.
+// fields with a snapshot, columns). These cases run it about three times, under TSan too, where it
+// is ~30x slower than Release.
 const std::string kEngineSpec = small_preset_d(0.3, kTinyBox).dump();
 
 struct Shared {
