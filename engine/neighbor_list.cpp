@@ -130,27 +130,44 @@ void NeighborSearch::build_pairs(const Particles& p, double skin, bool rolling, 
 
 // The 3x3 block of cells around each particle of the block's rows, keeping j > i. The rows'
 // ends go to fresh.start counted from the block's first entry; place_rows adds the block's base.
+// A cell lists its particles in ascending index (bin), so each cell is read from its end down
+// to the first j <= i: the j > i test is one loop exit per cell instead of an unpredictable
+// branch per candidate. A row's candidates go into a buffer sized for all of its cells, through
+// local pointers (with push_back, the particles' array pointers were reloaded per candidate),
+// and are sorted, so the list is the same as a scan in any order gives.
 void NeighborSearch::find_rows(const Particles& p, double skin, RowBlock& block,
                                ContactList& fresh) const {
   block.other.clear();
+  const double* const x = p.x.data();
+  const double* const y = p.y.data();
+  const double* const r = p.radius.data();
+  const std::uint32_t* const cell_start = cell_start_.data();
+  const std::uint32_t* const items = cell_items_.data();
+  const auto nx = static_cast<std::uint32_t>(nx_), ny = static_cast<std::uint32_t>(ny_);
   for (std::uint32_t i = block.begin; i < block.end; ++i) {
-    block.row.clear();
-    const int cx = static_cast<int>(particle_cell_[i] % static_cast<std::uint32_t>(nx_));
-    const int cy = static_cast<int>(particle_cell_[i] / static_cast<std::uint32_t>(nx_));
-    const double xi = p.x[i], yi = p.y[i], ri = p.radius[i] + skin;
-    for (int gy = std::max(0, cy - 1); gy <= std::min(ny_ - 1, cy + 1); ++gy) {
-      for (int gx = std::max(0, cx - 1); gx <= std::min(nx_ - 1, cx + 1); ++gx) {
-        const auto c = static_cast<std::size_t>(gy * nx_ + gx);
-        for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-          const std::uint32_t j = cell_items_[k];
-          if (j <= i) continue;
-          const double dx = p.x[j] - xi, dy = p.y[j] - yi, reach = ri + p.radius[j];
-          if (dx * dx + dy * dy < reach * reach) block.row.push_back(j);
+    const std::uint32_t cx = particle_cell_[i] % nx, cy = particle_cell_[i] / nx;
+    const std::uint32_t gx0 = cx > 0 ? cx - 1 : 0, gx1 = std::min(nx - 1, cx + 1);
+    const std::uint32_t gy0 = cy > 0 ? cy - 1 : 0, gy1 = std::min(ny - 1, cy + 1);
+    std::size_t bound = 0;  // every particle of the row's cells
+    for (std::uint32_t gy = gy0; gy <= gy1; ++gy)
+      bound += cell_start[gy * nx + gx1 + 1] - cell_start[gy * nx + gx0];
+    if (block.row.size() < bound) block.row.resize(2 * bound);
+    std::uint32_t* const out = block.row.data();
+    std::uint32_t m = 0;
+    const double xi = x[i], yi = y[i], ri = r[i] + skin;
+    for (std::uint32_t gy = gy0; gy <= gy1; ++gy) {
+      for (std::uint32_t gx = gx0; gx <= gx1; ++gx) {
+        const std::uint32_t c = gy * nx + gx, first = cell_start[c];
+        for (std::uint32_t k = cell_start[c + 1]; k > first; --k) {
+          const std::uint32_t j = items[k - 1];
+          if (j <= i) break;
+          const double dx = x[j] - xi, dy = y[j] - yi, reach = ri + r[j];
+          if (dx * dx + dy * dy < reach * reach) out[m++] = j;
         }
       }
     }
-    std::sort(block.row.begin(), block.row.end());
-    block.other.insert(block.other.end(), block.row.begin(), block.row.end());
+    std::sort(out, out + m);
+    block.other.insert(block.other.end(), out, out + m);
     fresh.start[i + 1] = static_cast<std::uint32_t>(block.other.size());
   }
 }

@@ -46,7 +46,7 @@ class NeighborSearch {
   // found, before they are placed in the list. Aligned: the threads never share a line.
   struct alignas(64) RowBlock {
     std::uint32_t begin = 0, end = 0, base = 0;  // base: where its entries go in the list
-    std::vector<std::uint32_t> other, row;       // row: one row's candidates, to be sorted
+    std::vector<std::uint32_t> other, row;       // row: a buffer for one row's candidates
   };
   void bin(const Particles& p, double cell, Vec2 lo, Vec2 hi);
   void build_pairs(const Particles& p, double skin, bool rolling, ThreadTeam& team,

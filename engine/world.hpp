@@ -223,6 +223,7 @@ class World {
   // Their parts.
   void prepare();  // (re)build the lists, then derive()
   void derive();   // constants derived from particles and lists, thread partition, scratch
+  void pair_constants();  // derive's per-entry constants of the pair law
   template <bool Rolling, bool Energy>
   void contact_passes(int t);
   template <bool Rolling, bool Energy, bool Frictional>
@@ -247,6 +248,7 @@ class World {
   // rolling dashpot coefficient over the damping scale and 1 / R*^2.
   std::vector<double> pair_r_star_, pair_m_star_, pair_inv_r_min_, pair_roll_damp_,
       pair_inv_r_star2_;
+  std::vector<std::uint32_t> pair_row_;  // each entry's first disk, for pair_constants
   // Each disk's contacts in this step, counted by the force passes (a thread's partners beyond
   // its rows go to its spill buffer); the integration pass makes them Particles::contacts.
   std::vector<double> contacts_now_;

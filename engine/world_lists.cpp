@@ -5,10 +5,56 @@
 #include <limits>
 
 #include "contact_law.hpp"
+#include "simd_dispatch.hpp"
 #include "world.hpp"
 #include "world_scratch.hpp"
 
 namespace shearbox {
+
+namespace {
+
+// The per-entry constants of the pair law (World::pair_constants) over the flat entries, each
+// entry's first disk given in `row`. Independent iterations over contiguous arrays, so the loop
+// is vectorised like the force passes; divisions and roots are correctly rounded in every lane,
+// so the constants are the same bits at every SIMD level and as the scalar loop gave them.
+struct PairConstants {
+  const std::uint32_t *row, *other;
+  const double *radius, *mass;
+  double *r_star, *m_star, *inv_r_min, *roll_damp, *inv_r_star2;
+};
+template <bool Rolling>
+[[gnu::always_inline]] inline void pair_constants_pass(std::size_t entries, const PairConstants& a,
+                                                       double rolling_damping_coef,
+                                                       double kt_coef) {
+  const std::uint32_t* __restrict const row = a.row;
+  const std::uint32_t* __restrict const other = a.other;
+  const double* __restrict const radius = a.radius;
+  const double* __restrict const mass = a.mass;
+  double* __restrict const r_star = a.r_star;
+  double* __restrict const m_star = a.m_star;
+  double* __restrict const inv_r_min = a.inv_r_min;
+  double* __restrict const roll_damp = a.roll_damp;
+  double* __restrict const inv_r_star2 = a.inv_r_star2;
+#pragma omp simd
+  for (std::size_t k = 0; k < entries; ++k) {
+    const std::uint32_t i = row[k], j = other[k];
+    const double ri = radius[i], rj = radius[j], mi = mass[i], mj = mass[j];
+    const double rs = ri * rj / (ri + rj), ms = mi * mj / (mi + mj);
+    r_star[k] = rs;
+    m_star[k] = ms;
+    inv_r_min[k] = 1.0 / std::min(ri, rj);
+    // I_r: disks rolling about their contact point, I + m r^2 = 1.5 m r^2 (Ai et al. 2011).
+    if constexpr (Rolling) {
+      const double i_roll = 1.0 / (1.0 / (1.5 * mi * ri * ri) + 1.0 / (1.5 * mj * rj * rj));
+      // c_r = 2 eta_r sqrt(I_r k_r), k_r = kt_coef sqrt(R* delta) R*^2, in terms of the pass's
+      // damping scale sqrt(m* sqrt(R* delta)): c_r = this * that.
+      roll_damp[k] = rolling_damping_coef * rs * std::sqrt(i_roll * kt_coef / ms);
+      inv_r_star2[k] = 1.0 / (rs * rs);
+    }
+  }
+}
+
+}  // namespace
 
 void World::broad_phase() {
   if (stale_ || 4.0 * max_drift2_ > skin_ * skin_ || std::sqrt(max_drift2_) + wall_moved_ > skin_)
@@ -47,34 +93,7 @@ void World::derive() {
     if (p.inv_mass[i] > 0.0) m_min_ = std::min(m_min_, p.mass[i]);
   }
   if (!std::isfinite(m_min_)) m_min_ = m_min_all;
-  // Per-entry constants of the pair law, fixed between builds (radii and masses change only
-  // through invalidate()): they take three divisions per contact out of the force pass, whose
-  // divider unit (shared by sqrt and div) is its bottleneck (docs/NUMERICS.md §9).
-  const std::size_t entries = pairs_.entries();
-  pair_r_star_.resize(entries);
-  pair_m_star_.resize(entries);
-  pair_inv_r_min_.resize(entries);
-  pair_roll_damp_.resize(rolling_ ? entries : 0);
-  pair_inv_r_star2_.resize(rolling_ ? entries : 0);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
-      const std::uint32_t j = pairs_.other[k];
-      const double ri = p.radius[i], rj = p.radius[j], mi = p.mass[i], mj = p.mass[j];
-      pair_r_star_[k] = ri * rj / (ri + rj);
-      pair_m_star_[k] = mi * mj / (mi + mj);
-      pair_inv_r_min_[k] = 1.0 / std::min(ri, rj);
-      // I_r: disks rolling about their contact point, I + m r^2 = 1.5 m r^2 (Ai et al. 2011).
-      if (rolling_) {
-        const double i_roll = 1.0 / (1.0 / (1.5 * mi * ri * ri) + 1.0 / (1.5 * mj * rj * rj));
-        const double r_star = pair_r_star_[k], m_star = pair_m_star_[k];
-        // c_r = 2 eta_r sqrt(I_r k_r), k_r = kt_coef sqrt(R* delta) R*^2, in terms of the pass's
-        // damping scale sqrt(m* sqrt(R* delta)): c_r = this * that.
-        pair_roll_damp_[k] = pair_coef_.rolling_damping_coef * r_star *
-                             std::sqrt(i_roll * pair_coef_.kt_coef / m_star);
-        pair_inv_r_star2_[k] = 1.0 / (r_star * r_star);
-      }
-    }
-
+  pair_constants();
   contacts_now_.resize(n);
   dashpot_translation_.resize(n);
   dashpot_rotation_.resize(n);
@@ -124,6 +143,33 @@ void World::derive() {
     dt_ = config_.time_step.fixed > 0.0 ? config_.time_step.fixed
                                         : config_.time_step.safety * critical_time_step();
   stale_ = false;
+}
+
+// Per-entry constants of the pair law, fixed between builds (radii and masses change only
+// through invalidate()): they take three divisions per contact out of the force pass, whose
+// divider unit (shared by sqrt and div) is its bottleneck (docs/NUMERICS.md §9). Serial between
+// the team's passes at each build, so vectorised (docs/BENCHMARKS.md "Engine throughput").
+void World::pair_constants() {
+  const Particles& p = particles_;
+  const std::size_t entries = pairs_.entries();
+  pair_row_.resize(entries);
+  for (std::uint32_t i = 0; i < p.size(); ++i)
+    std::fill(pair_row_.begin() + pairs_.start[i], pair_row_.begin() + pairs_.start[i + 1], i);
+  pair_r_star_.resize(entries);
+  pair_m_star_.resize(entries);
+  pair_inv_r_min_.resize(entries);
+  pair_roll_damp_.resize(rolling_ ? entries : 0);
+  pair_inv_r_star2_.resize(rolling_ ? entries : 0);
+  const PairConstants a{pair_row_.data(),      pairs_.other.data(),    p.radius.data(),
+                        p.mass.data(),         pair_r_star_.data(),    pair_m_star_.data(),
+                        pair_inv_r_min_.data(), pair_roll_damp_.data(), pair_inv_r_star2_.data()};
+  const double roll = pair_coef_.rolling_damping_coef, kt = pair_coef_.kt_coef;
+  simd::at_simd_level(simd_, [&] {
+    if (rolling_)
+      pair_constants_pass<true>(entries, a, roll, kt);
+    else
+      pair_constants_pass<false>(entries, a, roll, kt);
+  });
 }
 
 DiskArrays World::disk_arrays() const {
