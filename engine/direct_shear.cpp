@@ -88,7 +88,9 @@ Material consolidation_material(const DirectShearSetup& s) {
 double unbalanced_ratio(const World& w) {
   const Particles& p = w.particles();
   double sum = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) sum += std::hypot(p.fx[i], p.fy[i]);
+  // sqrt, not std::hypot (~5x dearer): forces are far from overflow, and this sweep is serial.
+  for (std::size_t i = 0; i < p.size(); ++i)
+    sum += std::sqrt(p.fx[i] * p.fx[i] + p.fy[i] * p.fy[i]);
   const double contacts = static_cast<double>(w.contact_count());
   if (contacts == 0.0) return 1.0;
   return (sum / static_cast<double>(p.size())) / (w.last_step().normal_force_sum / contacts);

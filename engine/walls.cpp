@@ -15,7 +15,10 @@ double distance_to_feature(const WallFeature& f, double cx, double cy) {
     px += t * f.ex;
     py += t * f.ey;
   }
-  return std::hypot(px - cx, py - cy);
+  // As the force pass measures it (wall_contact.hpp), not std::hypot: the list builds call this
+  // for every disk near a feature, serially, and hypot's care for overflow costs ~5x the root.
+  const double dx = px - cx, dy = py - cy;
+  return std::sqrt(dx * dx + dy * dy);
 }
 
 void WallSet::add(WallBody body) {

@@ -221,8 +221,8 @@ class World {
   void integrate_walls();
   void next_time_step();
   // Their parts.
-  void prepare();  // (re)build the lists, then derive()
-  void derive();   // constants derived from particles and lists, thread partition, scratch
+  void prepare();         // (re)build the lists, then derive()
+  void derive();          // constants derived from particles and lists, thread partition, scratch
   void pair_constants();  // derive's per-entry constants of the pair law
   template <bool Rolling, bool Energy>
   void contact_passes(int t);

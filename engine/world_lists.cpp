@@ -160,8 +160,8 @@ void World::pair_constants() {
   pair_inv_r_min_.resize(entries);
   pair_roll_damp_.resize(rolling_ ? entries : 0);
   pair_inv_r_star2_.resize(rolling_ ? entries : 0);
-  const PairConstants a{pair_row_.data(),      pairs_.other.data(),    p.radius.data(),
-                        p.mass.data(),         pair_r_star_.data(),    pair_m_star_.data(),
+  const PairConstants a{pair_row_.data(),       pairs_.other.data(),    p.radius.data(),
+                        p.mass.data(),          pair_r_star_.data(),    pair_m_star_.data(),
                         pair_inv_r_min_.data(), pair_roll_damp_.data(), pair_inv_r_star2_.data()};
   const double roll = pair_coef_.rolling_damping_coef, kt = pair_coef_.kt_coef;
   simd::at_simd_level(simd_, [&] {
