@@ -131,11 +131,14 @@ void World::derive() {
     s.spill_end = own_end;
     for (std::uint32_t k = pairs_.start[row_begin_[t]]; k < pairs_.start[own_end]; ++k)
       s.spill_end = std::max(s.spill_end, pairs_.other[k] + 1);
+    // Only [own_end, spill_end) is ever written, and gather_spills clears what it adds, so the
+    // buffers are zero elsewhere: resized, and that range cleared, not all n rewritten at every
+    // build (a serial pass of 4 n doubles).
     const bool spills = s.spill_end > own_end;
-    s.fx.assign(spills ? n : 0, 0.0);
-    s.fy.assign(spills ? n : 0, 0.0);
-    s.torque.assign(spills ? n : 0, 0.0);
-    s.spill_contacts.assign(spills ? n : 0, 0.0);
+    for (std::vector<double>* v : {&s.fx, &s.fy, &s.torque, &s.spill_contacts}) {
+      v->resize(spills ? n : 0, 0.0);
+      if (spills) std::fill(v->begin() + own_end, v->begin() + s.spill_end, 0.0);
+    }
     s.body.assign(walls_.bodies().size(), {});
     s.wall_touch.resize(wall_pairs_.start[own_end] - wall_pairs_.start[row_begin_[t]]);
   }
