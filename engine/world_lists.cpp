@@ -151,13 +151,14 @@ void World::derive() {
 // Per-entry constants of the pair law, fixed between builds (radii and masses change only
 // through invalidate()): they take three divisions per contact out of the force pass, whose
 // divider unit (shared by sqrt and div) is its bottleneck (docs/NUMERICS.md §9). Serial between
-// the team's passes at each build, so vectorised (docs/BENCHMARKS.md "Engine throughput").
+// the team's passes at each build, so vectorised (docs/NUMERICS.md §9).
 void World::pair_constants() {
   const Particles& p = particles_;
   const std::size_t entries = pairs_.entries();
   pair_row_.resize(entries);
-  for (std::uint32_t i = 0; i < p.size(); ++i)
-    std::fill(pair_row_.begin() + pairs_.start[i], pair_row_.begin() + pairs_.start[i + 1], i);
+  std::uint32_t* const row = pair_row_.data();
+  for (std::uint32_t i = 0; i < p.size(); ++i)  // rows of ~2 entries: a plain loop, not fill()
+    for (std::uint32_t k = pairs_.start[i], end = pairs_.start[i + 1]; k < end; ++k) row[k] = i;
   pair_r_star_.resize(entries);
   pair_m_star_.resize(entries);
   pair_inv_r_min_.resize(entries);
