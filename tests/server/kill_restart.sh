@@ -11,6 +11,9 @@ bin=${1:?usage: kill_restart.sh path/to/shearbox}
 source "$(dirname "$0")/server_lib.sh"
 
 spec='{"preset":"D","specimen":{"box_length_mm":22,"box_height_mm":14},"test":{"max_displacement_mm":0.3}}'
+# The job that is killed shears ten times as far: it takes the first job's cached specimen, and
+# shearing 0.3 mm alone can end between the poll that sees it running and the kill.
+long_spec='{"preset":"D","specimen":{"box_length_mm":22,"box_height_mm":14},"test":{"max_displacement_mm":3}}'
 
 start_server "$tmp/log1"
 http GET /v1/health
@@ -23,7 +26,7 @@ http GET "/v1/jobs/$first/curves?format=csv"
 [ "$HTTP_STATUS" = 200 ] || fail "curves answered $HTTP_STATUS"
 cp "$tmp/body" "$tmp/curves_before.csv"
 
-http POST /v1/jobs "$spec"
+http POST /v1/jobs "$long_spec"
 [ "$HTTP_STATUS" = 201 ] || fail "second submit answered $HTTP_STATUS"
 second=$(field id)
 wait_for "$second" running 120
