@@ -130,11 +130,12 @@ void NeighborSearch::build_pairs(const Particles& p, double skin, bool rolling, 
 
 // The 3x3 block of cells around each particle of the block's rows, keeping j > i. The rows'
 // ends go to fresh.start counted from the block's first entry; place_rows adds the block's base.
-// A cell lists its particles in ascending index (bin), so each cell is read from its end down
-// to the first j <= i: the j > i test is one loop exit per cell instead of an unpredictable
-// branch per candidate. A row's candidates go into a buffer sized for all of its cells, through
-// local pointers (with push_back, the particles' array pointers were reloaded per candidate),
-// and are sorted, so the list is the same as a scan in any order gives.
+// The three cells of one grid row are consecutive in cell_items_ (bin), so they are read as one
+// run; each candidate is written to the row's buffer and kept or not without a branch (the
+// tests j > i and "within reach" are taken by 1 in 2 and 1 in 5 of the candidates in no
+// predictable order, and mispredicted branches were most of the time the search took). The
+// buffer is sized for every particle of the row's cells, and the kept ones are sorted, so the
+// list is the same as a scan in any order gives.
 void NeighborSearch::find_rows(const Particles& p, double skin, RowBlock& block,
                                ContactList& fresh) const {
   block.other.clear();
@@ -156,14 +157,12 @@ void NeighborSearch::find_rows(const Particles& p, double skin, RowBlock& block,
     std::uint32_t m = 0;
     const double xi = x[i], yi = y[i], ri = r[i] + skin;
     for (std::uint32_t gy = gy0; gy <= gy1; ++gy) {
-      for (std::uint32_t gx = gx0; gx <= gx1; ++gx) {
-        const std::uint32_t c = gy * nx + gx, first = cell_start[c];
-        for (std::uint32_t k = cell_start[c + 1]; k > first; --k) {
-          const std::uint32_t j = items[k - 1];
-          if (j <= i) break;
-          const double dx = x[j] - xi, dy = y[j] - yi, reach = ri + r[j];
-          if (dx * dx + dy * dy < reach * reach) out[m++] = j;
-        }
+      const std::uint32_t k1 = cell_start[gy * nx + gx1 + 1];
+      for (std::uint32_t k = cell_start[gy * nx + gx0]; k < k1; ++k) {
+        const std::uint32_t j = items[k];
+        const double dx = x[j] - xi, dy = y[j] - yi, reach = ri + r[j];
+        out[m] = j;
+        m += static_cast<std::uint32_t>((j > i) & (dx * dx + dy * dy < reach * reach));
       }
     }
     std::sort(out, out + m);
