@@ -103,20 +103,17 @@ void World::derive() {
     dashpot_rotation_[i] = s.rotation;
   }
 
-  // Split rows so each thread gets about the same number of list entries.
-  const int threads = team_->size();
-  row_begin_.assign(static_cast<std::size_t>(threads) + 1, static_cast<std::uint32_t>(n));
-  row_begin_[0] = 0;
-  const double total = static_cast<double>(pairs_.entries() + wall_pairs_.entries() + n);
-  for (int t = 1, i = 0; t < threads; ++t) {
-    const double target = total * t / threads;
-    while (static_cast<std::size_t>(i) < n &&
-           static_cast<double>(pairs_.start[static_cast<std::size_t>(i)] +
-                               wall_pairs_.start[static_cast<std::size_t>(i)] +
-                               static_cast<std::uint32_t>(i)) < target)
-      ++i;
-    row_begin_[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(i);
-  }
+  // The rows split evenly between the threads: n / threads consecutive rows each. The particles
+  // are in space order (engine/packing.cpp), so each block is a band of the specimen with about
+  // as many contacts as the others. The split depends on the particle count alone, not on the
+  // lists: the rows near it add their shares in another order than one thread would (the spill
+  // buffers), so a split that followed the list entries made the skin and the moments of the
+  // list builds change the last bits of a two-thread run. Now they change nothing at any thread
+  // count (docs/NUMERICS.md §5, §6).
+  const auto threads = static_cast<std::size_t>(team_->size());
+  row_begin_.resize(threads + 1);
+  for (std::size_t t = 0; t <= threads; ++t)
+    row_begin_[t] = static_cast<std::uint32_t>(n * t / threads);
   wall_rows_.clear();
   for (std::uint32_t i = 0; i < n; ++i)
     if (wall_pairs_.start[i + 1] > wall_pairs_.start[i]) wall_rows_.push_back(i);

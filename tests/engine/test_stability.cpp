@@ -203,14 +203,10 @@ TEST_CASE("the Verlet skin changes when the lists are rebuilt, not the results")
   // list holds every pair within the skin, and the force pass visits the touching ones in the
   // same (row, partner) order whatever else the list holds. Growth, then shear with rolling
   // resistance and energy accounting, at three skins (0: the automatic 0.2 x the mean radius,
-  // ~0.07 mm).
-  //  - One thread: bit for bit.
-  //  - Two threads: the rows are split between the threads by list entries, so the skin moves
-  //    the split, and with it the order in which the force sums of the rows near it are added
-  //    (docs/NUMERICS.md §6). Rounding-level differences then, which the chaos of a sheared
-  //    packing amplifies with the shear: 3.1e-11 m at most after 1200 steps (12 um of shear;
-  //    measured; 7.9e-10 m after 3000), against 1.75e-10 m = 1e-6 of the smallest radius allowed
-  //    here. A contact missed by a too-short list would move disks by its overlap, ~1e-6 m.
+  // ~0.07 mm), bit for bit on one thread and on two: the rows are split between the threads by
+  // the particle count alone, so the skin does not move the split, and with it the order in
+  // which the force sums of the rows near it are added (docs/NUMERICS.md §6). (When the split
+  // followed the list entries, two threads differed by up to 3.1e-11 m after these 1200 steps.)
   for (int threads : {1, 2}) {
     CAPTURE(threads);
     std::vector<std::unique_ptr<World>> worlds;
@@ -231,21 +227,13 @@ TEST_CASE("the Verlet skin changes when the lists are rebuilt, not the results")
       REQUIRE(p.size() == q.size());
       const double wall_fy = w.walls().bodies()[0].force.y,
                    ref_fy = ref.walls().bodies()[0].force.y;
-      if (threads == 1) {
-        CHECK(std::memcmp(p.x.data(), q.x.data(), p.size() * sizeof(double)) == 0);
-        CHECK(std::memcmp(p.y.data(), q.y.data(), p.size() * sizeof(double)) == 0);
-        CHECK(std::memcmp(p.omega.data(), q.omega.data(), p.size() * sizeof(double)) == 0);
-        CHECK(std::memcmp(p.fx.data(), q.fx.data(), p.size() * sizeof(double)) == 0);
-        CHECK(wall_fy == ref_fy);
-        CHECK(w.energy().tangential_dissipation == ref.energy().tangential_dissipation);
-        CHECK(w.energy().rolling_dissipation == ref.energy().rolling_dissipation);
-      } else {
-        double moved = 0.0;
-        for (std::size_t i = 0; i < p.size(); ++i)
-          moved = std::max({moved, std::abs(p.x[i] - q.x[i]), std::abs(p.y[i] - q.y[i])});
-        CHECK(moved < 1e-6 * kRmin);
-        CHECK(std::abs(wall_fy - ref_fy) < 1e-9 * std::abs(ref_fy));
-      }
+      CHECK(std::memcmp(p.x.data(), q.x.data(), p.size() * sizeof(double)) == 0);
+      CHECK(std::memcmp(p.y.data(), q.y.data(), p.size() * sizeof(double)) == 0);
+      CHECK(std::memcmp(p.omega.data(), q.omega.data(), p.size() * sizeof(double)) == 0);
+      CHECK(std::memcmp(p.fx.data(), q.fx.data(), p.size() * sizeof(double)) == 0);
+      CHECK(wall_fy == ref_fy);
+      CHECK(w.energy().tangential_dissipation == ref.energy().tangential_dissipation);
+      CHECK(w.energy().rolling_dissipation == ref.energy().rolling_dissipation);
     }
   }
 }
