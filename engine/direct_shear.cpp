@@ -72,8 +72,8 @@ WorldConfig world_config(const DirectShearSetup& s) {
   // about twice the engine's automatic one, which takes 0.2 of the mean radius at the first list
   // build, while the disks are still at their reduced generation size. The lists of a sheared
   // specimen are rebuilt every ~50 steps for its fastest disk's drift, and at twice the skin a
-  // full-size preset D runs in 0.96x the time (docs/BENCHMARKS.md "End to end"). A pure speed
-  // setting: the skin changes no result at any thread count (docs/NUMERICS.md §5).
+  // full-size preset D runs in 0.96x the time (docs/BENCHMARKS.md "What is skipped, measured").
+  // A pure speed setting: the skin changes no result at any thread count (docs/NUMERICS.md §5).
   const Sizes d = sizes(s);
   c.skin = 0.25 * 0.25 * (d.d_min + d.d_max);
   return c;
@@ -96,7 +96,7 @@ Material consolidation_material(const DirectShearSetup& s) {
 double unbalanced_ratio(const World& w) {
   const Particles& p = w.particles();
   double sum = 0.0;
-  // sqrt, not std::hypot (~5x dearer): forces are far from overflow, and this sweep is serial.
+  // sqrt, not std::hypot (about twice as dear): forces are far from overflow; the sweep is serial.
   for (std::size_t i = 0; i < p.size(); ++i)
     sum += std::sqrt(p.fx[i] * p.fx[i] + p.fy[i] * p.fy[i]);
   const double contacts = static_cast<double>(w.contact_count());

@@ -131,11 +131,12 @@ void NeighborSearch::build_pairs(const Particles& p, double skin, bool rolling, 
 // The 3x3 block of cells around each particle of the block's rows, keeping j > i. The rows'
 // ends go to fresh.start counted from the block's first entry; place_rows adds the block's base.
 // The three cells of one grid row are consecutive in cell_items_ (bin), so they are read as one
-// run; each candidate is written to the row's buffer and kept or not without a branch (the
-// tests j > i and "within reach" are taken by 1 in 2 and 1 in 5 of the candidates in no
-// predictable order, and mispredicted branches were most of the time the search took). The
-// buffer is sized for every particle of the row's cells, and the kept ones are sorted, so the
-// list is the same as a scan in any order gives.
+// run; each candidate is written to the row's buffer and kept or not without a branch: j > i
+// holds for 1 in 2 candidates and "within reach" for 1 in 5 of those, in no predictable order,
+// while the neighbours' data lie within a few KiB (space order), so the branches were the
+// suspect (a rebuild-bound run 1.16x faster, docs/NUMERICS.md §9). The buffer is sized for every
+// particle of the row's cells, and the kept ones are sorted, so the list is the same as a scan
+// in any order gives.
 void NeighborSearch::find_rows(const Particles& p, double skin, RowBlock& block,
                                ContactList& fresh) const {
   block.other.clear();

@@ -16,7 +16,7 @@ double distance_to_feature(const WallFeature& f, double cx, double cy) {
     py += t * f.ey;
   }
   // As the force pass measures it (wall_contact.hpp), not std::hypot: the list builds call this
-  // for every disk near a feature, serially, and hypot's care for overflow costs ~5x the root.
+  // for every disk near a feature, serially, and hypot's care for overflow costs about twice.
   const double dx = px - cx, dy = py - cy;
   return std::sqrt(dx * dx + dy * dy);
 }

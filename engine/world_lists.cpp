@@ -147,8 +147,8 @@ void World::derive() {
 
 // Per-entry constants of the pair law, fixed between builds (radii and masses change only
 // through invalidate()): they take three divisions per contact out of the force pass, whose
-// divider unit (shared by sqrt and div) is its bottleneck (docs/NUMERICS.md §9). Serial between
-// the team's passes at each build, so vectorised (docs/NUMERICS.md §9).
+// divider unit (shared by sqrt and div) is its bottleneck. Serial between the team's passes at
+// each build, so vectorised (docs/NUMERICS.md §9).
 void World::pair_constants() {
   const Particles& p = particles_;
   const std::size_t entries = pairs_.entries();
