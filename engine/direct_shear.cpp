@@ -68,14 +68,13 @@ WorldConfig world_config(const DirectShearSetup& s) {
   c.domain_hi = {s.box_length + flange + margin, s.box_height + margin};
   c.time_step.safety = s.time_step_safety;
   c.threads = s.threads;
-  // Verlet skin: a quarter of the specimen's mean radius (radii uniform in [d_min, d_max] / 2),
+  // Verlet skin: a quarter of the specimen's mean radius, d50 / 2 (diameters uniform by number),
   // about twice the engine's automatic one, which takes 0.2 of the mean radius at the first list
   // build, while the disks are still at their reduced generation size. The lists of a sheared
   // specimen are rebuilt every ~50 steps for its fastest disk's drift, and at twice the skin a
   // full-size preset D runs in 0.96x the time (docs/BENCHMARKS.md "What is skipped, measured").
   // A pure speed setting: the skin changes no result at any thread count (docs/NUMERICS.md §5).
-  const Sizes d = sizes(s);
-  c.skin = 0.25 * 0.25 * (d.d_min + d.d_max);
+  c.skin = 0.25 * 0.5 * s.d50;
   return c;
 }
 
