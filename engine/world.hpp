@@ -231,6 +231,7 @@ class World {
   template <bool Rolling, bool Energy, bool Frictional>
   void wall_forces(int t);
   void gather_spills(int t);
+  void integrate_ranges();
   DiskArrays disk_arrays() const;  // the particles' arrays and the dashpot sides
   template <bool Applied, bool Damped>
   void integrate_rows(int t);
@@ -259,6 +260,9 @@ class World {
   std::unique_ptr<ThreadTeam> team_;
   std::vector<ThreadScratch> scratch_;
   std::vector<std::uint32_t> row_begin_;  // thread t owns particle rows [row_begin_[t], [t+1])
+  // Thread t integrates rows [integrate_begin_[t], [t+1]): its own rows but those the thread
+  // before it spills into, which that thread gathers and integrates (World::integrate_ranges).
+  std::vector<std::uint32_t> integrate_begin_;
   // The rows with wall entries, ascending, and where each thread's share of them begins: the
   // wall pass visits these few hundred rows, not every row of the thread.
   std::vector<std::uint32_t> wall_rows_, wall_row_begin_;

@@ -345,14 +345,16 @@ void World::wall_forces(int t) {
 }
 
 void World::gather_spills(int t) {
-  // The earlier threads' spilled shares for this thread's rows, in thread order (deterministic),
-  // cleared for the next step; p.fx then holds the whole contact force of the step.
+  // The spilled shares for the rows thread t integrates, each row's in thread order
+  // (deterministic: the same order whichever thread adds them), cleared for the next step; p.fx
+  // then holds the whole contact force of the step. Thread u spills into [its own end, spill_end).
   Particles& p = particles_;
-  const std::uint32_t begin = row_begin_[static_cast<std::size_t>(t)],
-                      end = row_begin_[static_cast<std::size_t>(t) + 1];
-  for (std::size_t u = 0; u < static_cast<std::size_t>(t); ++u) {
+  const std::uint32_t begin = integrate_begin_[static_cast<std::size_t>(t)],
+                      end = integrate_begin_[static_cast<std::size_t>(t) + 1];
+  for (std::size_t u = 0; u + 1 < row_begin_.size(); ++u) {
     ThreadScratch& o = scratch_[u];
-    for (std::uint32_t i = begin; i < std::min(end, o.spill_end); ++i) {
+    const std::uint32_t from = std::max(begin, row_begin_[u + 1]), to = std::min(end, o.spill_end);
+    for (std::uint32_t i = from; i < to; ++i) {
       p.fx[i] += o.fx[i];
       p.fy[i] += o.fy[i];
       p.torque[i] += o.torque[i];

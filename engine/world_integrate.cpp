@@ -145,8 +145,8 @@ void World::integrate_rows(int t) {
   a.contacts_now = contacts_now_.data();
   integrate::Sums sums;
   simd::at_simd_level(simd_, [&] {
-    sums = integrate::rows<Applied, Damped>(a, row_begin_[static_cast<std::size_t>(t)],
-                                            row_begin_[static_cast<std::size_t>(t) + 1], dt_,
+    sums = integrate::rows<Applied, Damped>(a, integrate_begin_[static_cast<std::size_t>(t)],
+                                            integrate_begin_[static_cast<std::size_t>(t) + 1], dt_,
                                             config_.local_damping, config_.gravity);
   });
   s.kinetic = sums.kinetic;

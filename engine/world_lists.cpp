@@ -139,10 +139,23 @@ void World::derive() {
     s.body.assign(walls_.bodies().size(), {});
     s.wall_touch.resize(wall_pairs_.start[own_end] - wall_pairs_.start[row_begin_[t]]);
   }
+  integrate_ranges();
   if (dt_ == 0.0)
     dt_ = config_.time_step.fixed > 0.0 ? config_.time_step.fixed
                                         : config_.time_step.safety * critical_time_step();
   stale_ = false;
+}
+
+// The integration pass's split. Its results do not depend on it: a row's force is its owner's
+// sum plus the spilled shares in thread order (gather_spills), whichever thread adds them. The
+// spill buffer's lines are in the cache of the thread that wrote them; gathered by the thread
+// after the split, they crossed cores there, and that thread integrated ~5 us longer per step at
+// 10 000 disks while the other waited. So the thread that spills also gathers and integrates
+// the rows it spilled into: 1.04x at two threads (docs/BENCHMARKS.md, "Engine throughput").
+void World::integrate_ranges() {
+  integrate_begin_ = row_begin_;
+  for (std::size_t t = 1; t + 1 < row_begin_.size(); ++t)
+    integrate_begin_[t] = std::min(scratch_[t - 1].spill_end, row_begin_[t + 1]);
 }
 
 // Per-entry constants of the pair law, fixed between builds (radii and masses change only

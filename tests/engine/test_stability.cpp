@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <numeric>
 #include <vector>
 
 #include "engine/errors.hpp"
@@ -247,6 +248,45 @@ TEST_CASE("two threads give the same physics as one") {
         doctest::Approx(static_cast<double>(one->last_step().pair_contacts)).epsilon(0.05));
   CHECK(mean_wall_stress(*two, kSide) ==
         doctest::Approx(mean_wall_stress(*one, kSide)).epsilon(0.05));
+}
+
+TEST_CASE("a step on 2 and 3 threads gives every disk all of its contacts, as one thread does") {
+  // Each thread adds its rows' forces; a partner in a later thread's rows gets its share in a
+  // spill buffer that the thread integrating that row adds (World::gather_spills). The threads'
+  // integration ranges are not their force ranges (World::integrate_ranges), so a share lost or
+  // added twice would show here: one sheared state restored into worlds of 1, 2 and 3 threads,
+  // one step each. The contact counts are sums of ones, exact in any order, so they match bit
+  // for bit; the velocities differ by rounding only (the order of a disk's sum).
+  auto grown = loaded_box(8, 1);
+  grown->walls().bodies()[2].velocity = {0.01, 0.0};
+  grown->run(300);
+  const WorldState state = grown->save_state();
+  std::vector<std::unique_ptr<World>> worlds;
+  for (const int threads : {1, 2, 3}) {
+    WorldConfig c = box_world_config(kSide);
+    c.threads = threads;
+    auto w = std::make_unique<World>(c, shear_material());
+    for (const WallBody& b : grown->walls().bodies()) w->walls().add(b);
+    w->restore_state(state);
+    w->step();
+    worlds.push_back(std::move(w));
+  }
+  const Particles& one = worlds[0]->particles();
+  double v_max = 0.0;
+  for (std::size_t i = 0; i < one.size(); ++i) v_max = std::max(v_max, std::abs(one.vx[i]));
+  REQUIRE(v_max > 0.0);
+  for (std::size_t k = 1; k < worlds.size(); ++k) {
+    CAPTURE(k + 1);
+    const Particles& p = worlds[k]->particles();
+    REQUIRE(p.size() == one.size());
+    CHECK(std::memcmp(p.contacts.data(), one.contacts.data(), p.size() * sizeof(double)) == 0);
+    double dv = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      dv = std::max({dv, std::abs(p.vx[i] - one.vx[i]), std::abs(p.vy[i] - one.vy[i])});
+    CHECK(dv <= 1e-9 * v_max);
+  }
+  // The comparison could fail: the disks touch, several each.
+  CHECK(std::accumulate(one.contacts.begin(), one.contacts.end(), 0.0) > 2.0 * one.size());
 }
 
 TEST_CASE("rolling resistance off (mu_r = 0) skips its state and work and changes nothing") {
