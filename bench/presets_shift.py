@@ -1,68 +1,84 @@
 #!/usr/bin/env python3
 """Paired shift of the eleven-preset table between two builds (docs/CALIBRATION.md).
 
-    bench/presets_shift.py BEFORE.md AFTER.md SEEDS.md
+    bench/presets_shift.py --before F [F ...] --after F [F ...]
 
-Each file holds a table as bench/presets.sh writes it (OUT/presets.md; any text around it is
-skipped): BEFORE and AFTER one row per preset (the same seed), SEEDS several seeds of some presets.
-For peak phi_ds, critical (end) phi_ds and peak psi it prints the mean difference AFTER - BEFORE
-with its standard error, the standard deviation of the differences, and what two independent
-draws of one preset would give: sqrt(2) x the seed scatter pooled over the presets of SEEDS. A
-changed engine runs another trajectory, so single draws differ by about that much even when
-nothing shifts; the mean tells whether something did. Standard library only.
+Each file holds tables as bench/presets.sh writes them (OUT/presets.md; any text around them is
+skipped, and a file may hold several): BEFORE the runs of one build, AFTER of the other. Rows
+pair by (preset, seed); a run without a partner counts in the seed scatter only. For the
+porosity, peak phi_ds, critical (end) phi_ds and peak psi it prints the mean difference AFTER - BEFORE with its
+standard error (over the pairs; the pairs of one preset are independent specimens, so each
+counts), the standard deviation of the differences, and the seed scatter: the sd between seeds
+of one preset on one build, pooled over every preset and build with more than one seed. A
+changed engine runs another trajectory, so single draws differ by about sqrt(2) x that sd even
+when nothing shifts; the mean tells whether something did, and the issue's bound is that it
+stays below the seed scatter. Standard library only.
 """
+import argparse
 import math
 import statistics
-import sys
 
-QUANTITIES = (("peak phi_ds", "peak phi_ds"), ("end phi_ds", "critical phi_ds"),
-              ("peak psi", "peak psi"))
+# (name, column, unit, decimals): the specimen, then the strength the calibration is judged by.
+QUANTITIES = (("porosity", "porosity", "", 4), ("peak phi_ds", "peak phi_ds", "°", 2),
+              ("end phi_ds", "critical phi_ds", "°", 2), ("peak psi", "peak psi", "°", 2))
 
 
 def rows(path):
-    """The table's rows as dicts keyed by its header."""
+    """Every table row of the file as a dict keyed by its table's header."""
     header, out = None, []
     with open(path, encoding="utf-8") as f:
         for line in f:
-            cells = [c.strip() for c in line.strip().strip("|").split("|")]
             if not line.startswith("|"):
-                if out:
-                    break
                 header = None
                 continue
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
             if header is None:
                 header = cells
-            elif not set(line) <= set("|-: \n"):
+            elif not set(line) <= set("|-: \n") and "preset" in header:
                 out.append(dict(zip(header, cells)))
     return out
 
 
-def pooled_sd(seed_rows, column):
+def table(paths):
+    """(preset, seed) -> row over the files; a later file's row replaces an earlier one's."""
+    return {(r["preset"], r["seed"]): r for p in paths for r in rows(p)}
+
+
+def pooled_sd(groups, column):
+    """Within-group sd pooled over the groups with more than one value, and its dof."""
+    values = [[float(r[column]) for r in g] for g in groups if len(g) > 1]
+    dof = sum(len(v) - 1 for v in values)
+    if dof == 0:
+        return float("nan"), 0
+    return math.sqrt(sum(statistics.variance(v) * (len(v) - 1) for v in values) / dof), dof
+
+
+def by_preset(t):
     groups = {}
-    for r in seed_rows:
-        groups.setdefault(r["preset"], []).append(float(r[column]))
-    groups = [v for v in groups.values() if len(v) > 1]
-    dof = sum(len(v) - 1 for v in groups)
-    return math.sqrt(sum(statistics.variance(v) * (len(v) - 1) for v in groups) / dof), dof
+    for (preset, _), r in sorted(t.items()):
+        groups.setdefault(preset, []).append(r)
+    return list(groups.values())
 
 
-def main(before, after, seeds):
-    b = {r["preset"]: r for r in rows(before)}
-    a = {r["preset"]: r for r in rows(after)}
-    s = rows(seeds)
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--before", nargs="+", required=True)
+    ap.add_argument("--after", nargs="+", required=True)
+    args = ap.parse_args()
+    b, a = table(args.before), table(args.after)
     common = sorted(set(a) & set(b))
-    print(f"{len(common)} pairs: {', '.join(common)}")
-    print("| quantity | mean difference ± se | sd of the differences | √2 × seed sd |")
-    print("|---|---|---|---|")
-    for name, column in QUANTITIES:
-        d = [float(a[p][column]) - float(b[p][column]) for p in common]
+    # Seed groups: each build's runs of one preset (BEFORE and AFTER are different engines).
+    groups = by_preset(b) + by_preset(a)
+    print(f"{len(common)} pairs: {', '.join(f'{p}-s{s}' for p, s in common)}")
+    print("| quantity | mean difference ± se | sd of the differences | seed sd (dof) | √2 × seed sd |")
+    print("|---|---|---|---|---|")
+    for name, column, u, n in QUANTITIES:
+        d = [float(a[k][column]) - float(b[k][column]) for k in common]
         sd = statistics.stdev(d)
-        seed_sd, dof = pooled_sd(s, column)
-        print(f"| {name} | {statistics.mean(d):+.2f} ± {sd / math.sqrt(len(d)):.2f}° | {sd:.2f}° "
-              f"| {math.sqrt(2) * seed_sd:.2f}° (seed sd {seed_sd:.2f}°, {dof} dof) |")
+        seed_sd, dof = pooled_sd(groups, column)
+        print(f"| {name} | {statistics.mean(d):+.{n}f} ± {sd / math.sqrt(len(d)):.{n}f}{u} "
+              f"| {sd:.{n}f}{u} | {seed_sd:.{n}f}{u} ({dof}) | {math.sqrt(2) * seed_sd:.{n}f}{u} |")
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4:
-        sys.exit(__doc__)
-    main(*sys.argv[1:])
+    main()
