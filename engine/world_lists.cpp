@@ -151,7 +151,7 @@ void World::derive() {
 // spill buffer's lines are in the cache of the thread that wrote them; gathered by the thread
 // after the split, they crossed cores there, and that thread integrated ~5 us longer per step at
 // 10 000 disks while the other waited. So the thread that spills also gathers and integrates
-// the rows it spilled into: 1.04x at two threads (docs/BENCHMARKS.md, "Engine throughput").
+// the rows it spilled into: 1.04x at two threads (docs/NUMERICS.md §6).
 void World::integrate_ranges() {
   integrate_begin_ = row_begin_;
   for (std::size_t t = 1; t + 1 < row_begin_.size(); ++t)
