@@ -6,13 +6,13 @@
 Each file holds tables as bench/presets.sh writes them (OUT/presets.md; any text around them is
 skipped, and a file may hold several): BEFORE the runs of one build, AFTER of the other. Rows
 pair by (preset, seed); a run without a partner counts in the seed scatter only. For the
-porosity, peak phi_ds, critical (end) phi_ds and peak psi it prints the mean difference AFTER - BEFORE with its
-standard error (over the pairs; the pairs of one preset are independent specimens, so each
-counts), the standard deviation of the differences, and the seed scatter: the sd between seeds
-of one preset on one build, pooled over every preset and build with more than one seed. A
-changed engine runs another trajectory, so single draws differ by about sqrt(2) x that sd even
-when nothing shifts; the mean tells whether something did, and the issue's bound is that it
-stays below the seed scatter. Standard library only.
+porosity, peak phi_ds, critical (end) phi_ds and peak psi it prints the mean difference
+AFTER - BEFORE with its standard error (over the pairs; the pairs of one preset are independent
+specimens, so each counts), the standard deviation of the differences, and the seed scatter: the
+sd between seeds of one preset on one build, pooled over every preset and build with more than
+one seed. A changed engine runs another trajectory, so single draws differ by about sqrt(2) x
+that sd even when nothing shifts; the mean tells whether something did, and the bound of
+docs/BENCHMARKS.md is that it stays below the seed scatter. Standard library only.
 """
 import argparse
 import math
@@ -70,7 +70,8 @@ def main():
     # Seed groups: each build's runs of one preset (BEFORE and AFTER are different engines).
     groups = by_preset(b) + by_preset(a)
     print(f"{len(common)} pairs: {', '.join(f'{p}-s{s}' for p, s in common)}")
-    print("| quantity | mean difference ± se | sd of the differences | seed sd (dof) | √2 × seed sd |")
+    print("| quantity | mean difference ± se | sd of the differences | seed sd (dof) "
+          "| √2 × seed sd |")
     print("|---|---|---|---|---|")
     for name, column, u, n in QUANTITIES:
         d = [float(a[k][column]) - float(b[k][column]) for k in common]
